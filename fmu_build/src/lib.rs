@@ -1,0 +1,1 @@
+//! The FMU packager lands with the FMU issue (#3).

@@ -1,0 +1,1 @@
+//! modelDescription.xml generation lands with the FMU issue (#3).

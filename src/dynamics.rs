@@ -1,0 +1,220 @@
+//! Equations of motion of the walker in Cartesian coordinates (docs/model.md §2–3).
+//!
+//! A point mass at r with two massless spring-damper legs hinged at it. A leg in
+//! contact ends in the centre C of a hemispherical foot that rolls on the deck
+//! without slipping, so C sits at deck height plus R and its horizontal position is
+//! a state. Everything here is in the walker's own frame (x forward, y left, z up).
+
+use nalgebra::{Vector2, Vector3};
+
+use crate::deck::Deck;
+use crate::params::Params;
+
+/// Number of integrated states: r (3), v (3), the horizontal foot centres (2 + 2),
+/// and three energy integrals (damper loss, push-off work, work of the deck).
+pub const N: usize = 13;
+pub type StateVec = [f64; N];
+
+/// Index of each state in [`StateVec`].
+pub mod ix {
+    pub const R: usize = 0;
+    pub const V: usize = 3;
+    pub const FOOT: [usize; 2] = [6, 8];
+    pub const DAMPER_LOSS: usize = 10;
+    pub const PUSH_WORK: usize = 11;
+    pub const DECK_WORK: usize = 12;
+}
+
+/// The two legs. `Left` is index 0.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Leg {
+    Left = 0,
+    Right = 1,
+}
+
+impl Leg {
+    pub const BOTH: [Leg; 2] = [Leg::Left, Leg::Right];
+    pub fn other(self) -> Leg {
+        match self {
+            Leg::Left => Leg::Right,
+            Leg::Right => Leg::Left,
+        }
+    }
+    pub fn index(self) -> usize {
+        self as usize
+    }
+    /// +1 for the right leg, −1 for the left: the sign that mirrors a left-stance
+    /// state onto the right-stance convention of the periodic orbit.
+    pub fn mirror_sign(self) -> f64 {
+        match self {
+            Leg::Left => -1.0,
+            Leg::Right => 1.0,
+        }
+    }
+}
+
+pub fn com(y: &StateVec) -> Vector3<f64> {
+    Vector3::new(y[ix::R], y[ix::R + 1], y[ix::R + 2])
+}
+pub fn com_velocity(y: &StateVec) -> Vector3<f64> {
+    Vector3::new(y[ix::V], y[ix::V + 1], y[ix::V + 2])
+}
+pub fn foot(y: &StateVec, leg: Leg) -> Vector2<f64> {
+    let i = ix::FOOT[leg.index()];
+    Vector2::new(y[i], y[i + 1])
+}
+pub fn set_foot(y: &mut StateVec, leg: Leg, c: Vector2<f64>) {
+    let i = ix::FOOT[leg.index()];
+    y[i] = c.x;
+    y[i + 1] = c.y;
+}
+
+/// Model constants the right-hand side needs, precomputed once.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Constants {
+    pub m: f64,
+    pub k: f64,
+    pub c: f64,
+    pub l0: f64,
+    pub r_foot: f64,
+    pub g: f64,
+    /// Eigenfrequency of the inverted pendulum of length l0, sqrt(g / l0), 1/s.
+    pub omega0: f64,
+}
+
+impl Constants {
+    pub fn new(p: &Params) -> Self {
+        let omega0 = (p.g / p.l0).sqrt();
+        Self { m: p.m, k: p.k, c: p.damping(), l0: p.l0, r_foot: p.r_foot, g: p.g, omega0 }
+    }
+}
+
+/// Which legs carry load and the rest length of each (the trailing leg's grows
+/// during push-off: L = l0 + ρ (t − t_push)).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Support {
+    pub contact: [bool; 2],
+    /// The pushing leg, the time its push began and its extension rate ρ (m/s).
+    pub push: Option<(Leg, f64, f64)>,
+}
+
+impl Support {
+    pub fn rest_length(&self, leg: Leg, t: f64, l0: f64) -> f64 {
+        match self.push {
+            Some((pushing, t0, rate)) if pushing == leg => l0 + rate * (t - t0),
+            _ => l0,
+        }
+    }
+    pub fn rest_length_rate(&self, leg: Leg) -> f64 {
+        match self.push {
+            Some((pushing, _, rate)) if pushing == leg => rate,
+            _ => 0.0,
+        }
+    }
+    pub fn count(&self) -> usize {
+        self.contact.iter().filter(|&&c| c).count()
+    }
+}
+
+/// Kinematics and forces of one leg in contact.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LegState {
+    /// Leg vector d = r − C (from the foot centre to the CoM), m.
+    pub d: Vector3<f64>,
+    pub length: f64,
+    pub length_rate: f64,
+    /// Rest length at this instant, m.
+    pub rest_length: f64,
+    /// Axial force, compression positive: k (L − l) − c l̇, N.
+    pub force: f64,
+    /// Ground reaction force of this foot on the walker, N.
+    pub grf: Vector3<f64>,
+    /// Horizontal velocity of the foot centre (deck motion plus rolling), m/s.
+    pub foot_velocity: Vector2<f64>,
+    /// Contact point (centre of pressure) P = C − R e_z.
+    pub contact_point: Vector3<f64>,
+}
+
+/// The leg's rates from the rolling constraint, and its force (docs/model.md eq. 3–6):
+/// ḋ = (w + (R/l) w_z u) / (1 + R u_z / l), w = v − v_deck; Ċ = v_deck + (w − ḋ);
+/// G = F (r − P) / (l + R u_z).
+#[inline]
+pub fn leg_state(
+    k: &Constants,
+    y: &StateVec,
+    leg: Leg,
+    t: f64,
+    support: &Support,
+    deck: &Deck,
+) -> LegState {
+    let r = com(y);
+    let c_h = foot(y, leg);
+    let c = Vector3::new(c_h.x, c_h.y, deck.height(t) + k.r_foot);
+    let d = r - c;
+    let length = d.norm();
+    let u = d / length;
+    let w = com_velocity(y) - deck.velocity;
+    let ratio = k.r_foot / length;
+    let d_dot = (w + u * (ratio * w.z)) / (1.0 + ratio * u.z);
+    let length_rate = u.dot(&d_dot);
+    let rest_length = support.rest_length(leg, t, k.l0);
+    let force = k.k * (rest_length - length) - k.c * length_rate;
+    let lever = d + Vector3::new(0.0, 0.0, k.r_foot);
+    let grf = lever * (force / (length + k.r_foot * u.z));
+    let slip = w - d_dot;
+    LegState {
+        d,
+        length,
+        length_rate,
+        rest_length,
+        force,
+        grf,
+        foot_velocity: Vector2::new(deck.velocity.x + slip.x, deck.velocity.y + slip.y),
+        contact_point: Vector3::new(c.x, c.y, c.z - k.r_foot),
+    }
+}
+
+/// The right-hand side ẏ = f(t, y) for the given support.
+pub fn rhs(k: &Constants, t: f64, y: &StateVec, support: &Support, deck: &Deck, dy: &mut StateVec) {
+    let mut total = Vector3::zeros();
+    let mut damper_power = 0.0;
+    let mut push_power = 0.0;
+    dy[ix::FOOT[0]] = 0.0;
+    dy[ix::FOOT[0] + 1] = 0.0;
+    dy[ix::FOOT[1]] = 0.0;
+    dy[ix::FOOT[1] + 1] = 0.0;
+    for leg in Leg::BOTH {
+        if !support.contact[leg.index()] {
+            continue;
+        }
+        let s = leg_state(k, y, leg, t, support, deck);
+        total += s.grf;
+        damper_power += k.c * s.length_rate * s.length_rate;
+        push_power += k.k * (s.rest_length - s.length) * support.rest_length_rate(leg);
+        let i = ix::FOOT[leg.index()];
+        dy[i] = s.foot_velocity.x;
+        dy[i + 1] = s.foot_velocity.y;
+    }
+    let acc = total / k.m - Vector3::new(0.0, 0.0, k.g);
+    for a in 0..3 {
+        dy[ix::R + a] = y[ix::V + a];
+        dy[ix::V + a] = acc[a];
+    }
+    dy[ix::DAMPER_LOSS] = damper_power;
+    dy[ix::PUSH_WORK] = push_power;
+    dy[ix::DECK_WORK] = total.dot(&deck.velocity);
+}
+
+/// Mechanical energy ½ m |v|² + m g r_z + Σ ½ k (l − L)² over the legs in contact, J.
+pub fn mechanical_energy(k: &Constants, t: f64, y: &StateVec, support: &Support, deck: &Deck) -> f64 {
+    let v = com_velocity(y);
+    let mut e = 0.5 * k.m * v.norm_squared() + k.m * k.g * y[ix::R + 2];
+    for leg in Leg::BOTH {
+        if support.contact[leg.index()] {
+            let s = leg_state(k, y, leg, t, support, deck);
+            let stretch = s.length - s.rest_length;
+            e += 0.5 * k.k * stretch * stretch;
+        }
+    }
+    e
+}

@@ -1,0 +1,197 @@
+//! Gait phases and the events that move between them (docs/model.md §4):
+//! touchdown of the swing leg at the impact angle, liftoff at zero leg force, apex
+//! (the end of a half cycle) and the falls that end a walk.
+
+use nalgebra::Vector2;
+
+use crate::deck::Deck;
+use crate::dynamics::{com, com_velocity, ix, leg_state, set_foot, Constants, Leg, StateVec, Support};
+
+/// What the per-step controller sets for the coming half cycle. On the periodic
+/// orbit these are the orbit's own values; feedback only moves them off it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Control {
+    /// Touch-down angle of the swing leg from the vertical, rad.
+    pub alpha: f64,
+    /// Lateral step offset b of the landing foot beyond the extrapolated CoM, m.
+    pub step_offset: f64,
+    /// Push-off rate of the trailing leg's rest length in double support, m/s.
+    pub push_rate: f64,
+}
+
+/// Lateral position of the landing foot relative to the CoM: on the extrapolated
+/// centre of mass plus the step offset, outward on the landing leg's side (Hof 2008):
+/// y_foot − y = w_y / ω0 ± b, ω0 = sqrt(g / l0).
+pub fn touchdown_lateral_offset(k: &Constants, w_y: f64, leg: Leg, control: &Control) -> f64 {
+    w_y / k.omega0 - leg.mirror_sign() * control.step_offset
+}
+
+/// Which legs are on the ground and which events are armed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Phase {
+    pub support: Support,
+    /// The swing leg, once armed for touchdown (after the apex of its half cycle).
+    pub swing: Option<Leg>,
+    /// Whether the apex that ends this half cycle is still to come.
+    pub apex_armed: bool,
+    /// Whether the trailing leg pushes off in double support.
+    pub push_enabled: bool,
+}
+
+impl Phase {
+    /// Single support on `stance` at an apex, the other leg armed to touch down.
+    pub fn at_apex(stance: Leg, push_enabled: bool) -> Self {
+        let mut contact = [false; 2];
+        contact[stance.index()] = true;
+        Self {
+            support: Support { contact, push: None },
+            swing: Some(stance.other()),
+            apex_armed: false,
+            push_enabled,
+        }
+    }
+
+    /// The only leg in contact, in single support.
+    pub fn single_stance(&self) -> Option<Leg> {
+        match self.support.contact {
+            [true, false] => Some(Leg::Left),
+            [false, true] => Some(Leg::Right),
+            _ => None,
+        }
+    }
+}
+
+/// Why a walk ended.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Fall {
+    /// A leg was compressed below the stated fraction of its rest length.
+    LegCollapsed(Leg),
+    /// The CoM sank to the height of the foot centres.
+    ComBelowFeet,
+}
+
+/// The events of the gait.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum GaitEvent {
+    Touchdown(Leg),
+    Liftoff(Leg),
+    /// Apex of single support on the given stance leg: the end of a half cycle.
+    Apex(Leg),
+    Fall(Fall),
+}
+
+/// A leg compressed below this fraction of its rest length has collapsed.
+pub const COLLAPSE_FRACTION: f64 = 0.5;
+
+/// Up to six events can be armed at once: two liftoffs, two collapses, touchdown,
+/// apex (and the CoM-below-feet check). Returned as a fixed array to stay off the heap.
+pub const MAX_EVENTS: usize = 7;
+
+/// The events armed in a phase, each with a function that crosses zero downwards
+/// when it fires.
+pub fn armed_events(phase: &Phase) -> ([GaitEvent; MAX_EVENTS], usize) {
+    let mut list = [GaitEvent::Fall(Fall::ComBelowFeet); MAX_EVENTS];
+    let mut n = 1;
+    for leg in Leg::BOTH {
+        if phase.support.contact[leg.index()] {
+            list[n] = GaitEvent::Liftoff(leg);
+            list[n + 1] = GaitEvent::Fall(Fall::LegCollapsed(leg));
+            n += 2;
+        }
+    }
+    if let Some(swing) = phase.swing {
+        list[n] = GaitEvent::Touchdown(swing);
+        n += 1;
+    }
+    if phase.apex_armed {
+        if let Some(stance) = phase.single_stance() {
+            list[n] = GaitEvent::Apex(stance);
+            n += 1;
+        }
+    }
+    (list, n)
+}
+
+/// The event function: it decreases through zero when the event fires.
+pub fn event_value(
+    event: GaitEvent,
+    k: &Constants,
+    t: f64,
+    y: &StateVec,
+    phase: &Phase,
+    control: &Control,
+    deck: &Deck,
+) -> f64 {
+    match event {
+        GaitEvent::Liftoff(leg) => leg_state(k, y, leg, t, &phase.support, deck).force,
+        GaitEvent::Fall(Fall::LegCollapsed(leg)) => {
+            leg_state(k, y, leg, t, &phase.support, deck).length - COLLAPSE_FRACTION * k.l0
+        }
+        GaitEvent::Fall(Fall::ComBelowFeet) => y[ix::R + 2] - (deck.height(t) + k.r_foot),
+        GaitEvent::Touchdown(_) => {
+            y[ix::R + 2] - k.l0 * control.alpha.cos() - (deck.height(t) + k.r_foot)
+        }
+        GaitEvent::Apex(_) => y[ix::V + 2] - deck.velocity.z,
+    }
+}
+
+/// Applies an event's change of phase to the state (at the event's instant).
+/// Returns the spring energy lost with a leg that lifts off (J).
+pub fn apply_event(
+    event: GaitEvent,
+    k: &Constants,
+    t: f64,
+    y: &mut StateVec,
+    phase: &mut Phase,
+    control: &Control,
+    deck: &Deck,
+) -> f64 {
+    match event {
+        GaitEvent::Touchdown(leg) => {
+            let stance = leg.other();
+            let r = com(y);
+            let v = com_velocity(y) - deck.velocity;
+            let reach = k.l0 * control.alpha.sin();
+            let lateral = touchdown_lateral_offset(k, v.y, leg, control);
+            let psi = (lateral / reach).clamp(-1.0, 1.0).asin();
+            set_foot(y, leg, Vector2::new(r.x + reach * psi.cos(), r.y + reach * psi.sin()));
+            phase.support.contact[leg.index()] = true;
+            phase.swing = None;
+            if phase.support.contact[stance.index()] {
+                phase.apex_armed = false;
+                if phase.push_enabled {
+                    phase.support.push = Some((stance, t, control.push_rate));
+                }
+            } else {
+                // Landing from flight: a new half cycle begins at the coming apex.
+                phase.apex_armed = true;
+            }
+            0.0
+        }
+        GaitEvent::Liftoff(leg) => {
+            let s = leg_state(k, y, leg, t, &phase.support, deck);
+            let stretch = s.length - s.rest_length;
+            let lost = 0.5 * k.k * stretch * stretch;
+            phase.support.contact[leg.index()] = false;
+            if matches!(phase.support.push, Some((pushing, _, _)) if pushing == leg) {
+                phase.support.push = None;
+            }
+            if phase.support.contact[leg.other().index()] {
+                // Single support: the lifted leg swings and is armed after the apex.
+                phase.apex_armed = true;
+                phase.swing = None;
+            } else {
+                // Flight: the other leg is the one to land.
+                phase.apex_armed = false;
+                phase.swing = Some(leg.other());
+            }
+            lost
+        }
+        GaitEvent::Apex(stance) => {
+            phase.apex_armed = false;
+            phase.swing = Some(stance.other());
+            0.0
+        }
+        GaitEvent::Fall(_) => 0.0,
+    }
+}

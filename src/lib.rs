@@ -1,0 +1,14 @@
+//! A three-dimensional bipedal walking model with spring-damper legs and rolling
+//! hemispherical feet, giving three-axis ground reaction forces per foot, for
+//! pedestrian loading of structures (docs/model.md).
+
+pub mod deck;
+pub mod dynamics;
+pub mod gait;
+pub mod integrate;
+pub mod orbit;
+pub mod params;
+
+pub use deck::Deck;
+pub use dynamics::Leg;
+pub use params::{ParamError, Params, Placement, Tolerances};

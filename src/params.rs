@@ -1,0 +1,237 @@
+//! The walker's parameters: the paper's model constants, its initial state, the
+//! step frequency, the walker's placement on the structure and the numerical settings.
+
+use std::fmt;
+
+/// Physical and gait parameters of one pedestrian. `Default` is the source paper's
+/// parametric-study condition (m 80 kg, k 20 kN/m, ζ 0.04, l0 0.8 m, R 0.3 m, α0 22°)
+/// at a step frequency of 1.8 Hz, at which it walks.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Params {
+    /// Body mass, kg.
+    pub m: f64,
+    /// Leg stiffness, N/m.
+    pub k: f64,
+    /// Leg damping ratio, 1; the damping coefficient is c = 2 ζ sqrt(k m).
+    pub zeta: f64,
+    /// Leg rest length (CoM to foot centre), m.
+    pub l0: f64,
+    /// Foot (hemisphere) radius, m.
+    pub r_foot: f64,
+    /// Impact (touch-down) angle of the swing leg from the vertical, rad.
+    pub alpha0: f64,
+    /// Step frequency (steps per second), Hz.
+    pub f_step: f64,
+    /// 2D leg angle at the start apex (the starting point of the periodic solve), rad.
+    pub theta0: f64,
+    /// 3D leg angle at the start apex (the starting point of the periodic solve), rad.
+    pub phi0: f64,
+    /// 2D angular velocity at the start apex (starting point of the solve), rad/s.
+    pub theta_dot0: f64,
+    /// 3D angular velocity at the start apex (starting point of the solve), rad/s.
+    pub phi_dot0: f64,
+    /// Gravitational acceleration, m/s².
+    pub g: f64,
+    /// Whether the trailing leg pushes off (extends its rest length in double support)
+    /// to restore what the dampers take; off with ζ = 0 gives the passive walker.
+    pub push_off: bool,
+    /// Whether per-step balance feedback is on (off: the bare, unstable passive map).
+    pub feedback: bool,
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        Self {
+            m: 80.0,
+            k: 20_000.0,
+            zeta: 0.04,
+            l0: 0.8,
+            r_foot: 0.3,
+            alpha0: 22f64.to_radians(),
+            f_step: 1.8,
+            theta0: 0.03,
+            phi0: 1.2,
+            theta_dot0: 0.0,
+            phi_dot0: -45.0,
+            g: 9.81,
+            push_off: true,
+            feedback: true,
+        }
+    }
+}
+
+/// A parameter outside the range in which the model means something.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ParamError {
+    pub name: &'static str,
+    pub value: f64,
+    pub range: Range,
+}
+
+/// An allowed interval; the bounds are open or closed as written.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Range {
+    pub min: f64,
+    pub max: f64,
+    pub min_open: bool,
+    pub max_open: bool,
+    pub unit: &'static str,
+}
+
+impl Range {
+    const fn open(min: f64, max: f64, unit: &'static str) -> Self {
+        Self { min, max, min_open: true, max_open: true, unit }
+    }
+    const fn closed(min: f64, max: f64, unit: &'static str) -> Self {
+        Self { min, max, min_open: false, max_open: false, unit }
+    }
+    pub fn contains(&self, x: f64) -> bool {
+        let above = if self.min_open { x > self.min } else { x >= self.min };
+        let below = if self.max_open { x < self.max } else { x <= self.max };
+        x.is_finite() && above && below
+    }
+}
+
+impl fmt::Display for Range {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let lo = if self.min_open { '(' } else { '[' };
+        let hi = if self.max_open { ')' } else { ']' };
+        write!(f, "{lo}{}, {}{hi} {}", self.min, self.max, self.unit)
+    }
+}
+
+impl fmt::Display for ParamError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "parameter {} = {} is outside its allowed range {}",
+            self.name, self.value, self.range
+        )
+    }
+}
+
+impl std::error::Error for ParamError {}
+
+/// The allowed range of every real parameter, by name. Physically meaningful bounds:
+/// a human body and leg, gravity of a planet one might walk on, angles of the chart.
+pub const RANGES: &[(&str, Range)] = &[
+    ("m", Range::closed(10.0, 300.0, "kg")),
+    ("k", Range::closed(1_000.0, 200_000.0, "N/m")),
+    ("zeta", Range::closed(0.0, 0.5, "1")),
+    ("l0", Range::closed(0.3, 1.5, "m")),
+    ("R", Range::closed(0.0, 0.6, "m")),
+    ("alpha0", Range::open(0.0, std::f64::consts::FRAC_PI_2, "rad")),
+    ("f_step", Range::closed(0.5, 4.0, "Hz")),
+    ("theta0", Range::open(-std::f64::consts::FRAC_PI_2, std::f64::consts::FRAC_PI_2, "rad")),
+    ("phi0", Range::open(-std::f64::consts::FRAC_PI_2, std::f64::consts::FRAC_PI_2, "rad")),
+    ("theta_dot0", Range::closed(-20.0, 20.0, "rad/s")),
+    ("phi_dot0", Range::closed(-500.0, 500.0, "rad/s")),
+    ("g", Range::closed(1.0, 30.0, "m/s2")),
+];
+
+/// The allowed range of the named parameter.
+pub fn range_of(name: &str) -> Option<Range> {
+    RANGES.iter().find(|(n, _)| *n == name).map(|(_, r)| *r)
+}
+
+impl Params {
+    /// Every real parameter with its name, in the order of [`RANGES`].
+    pub fn named_values(&self) -> [(&'static str, f64); 12] {
+        [
+            ("m", self.m),
+            ("k", self.k),
+            ("zeta", self.zeta),
+            ("l0", self.l0),
+            ("R", self.r_foot),
+            ("alpha0", self.alpha0),
+            ("f_step", self.f_step),
+            ("theta0", self.theta0),
+            ("phi0", self.phi0),
+            ("theta_dot0", self.theta_dot0),
+            ("phi_dot0", self.phi_dot0),
+            ("g", self.g),
+        ]
+    }
+
+    /// Checks every parameter against its range; the error names the first bad one.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        for (name, value) in self.named_values() {
+            let range = range_of(name).expect("every parameter has a range");
+            if !range.contains(value) {
+                return Err(ParamError { name, value, range });
+            }
+        }
+        // The foot must fit under the leg: the CoM stays above the foot's centre.
+        let r_max = 0.75 * self.l0;
+        if self.r_foot > r_max {
+            return Err(ParamError {
+                name: "R",
+                value: self.r_foot,
+                range: Range::closed(0.0, r_max, "m (at most 0.75 l0)"),
+            });
+        }
+        Ok(())
+    }
+
+    /// Leg damping coefficient c = 2 ζ sqrt(k m), N s/m.
+    pub fn damping(&self) -> f64 {
+        2.0 * self.zeta * (self.k * self.m).sqrt()
+    }
+
+    /// Body weight m g, N.
+    pub fn weight(&self) -> f64 {
+        self.m * self.g
+    }
+}
+
+/// Where the walker is on the structure and when it steps onto it.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Placement {
+    /// Start position of the CoM's ground projection in the structure's frame, m.
+    pub x0: f64,
+    pub y0: f64,
+    /// Walking direction in the structure's frame (from its x axis, about z), rad.
+    pub heading: f64,
+    /// Time at which the walker steps onto the structure; no force before it, s.
+    pub t_start: f64,
+}
+
+impl Placement {
+    pub fn validate(&self) -> Result<(), ParamError> {
+        let finite = Range::closed(-1e6, 1e6, "m");
+        for (name, value) in [("x0", self.x0), ("y0", self.y0)] {
+            if !finite.contains(value) {
+                return Err(ParamError { name, value, range: finite });
+            }
+        }
+        let angle = Range::closed(-10.0, 10.0, "rad");
+        if !angle.contains(self.heading) {
+            return Err(ParamError { name: "heading", value: self.heading, range: angle });
+        }
+        let time = Range::closed(0.0, 1e7, "s");
+        if !time.contains(self.t_start) {
+            return Err(ParamError { name: "t_start", value: self.t_start, range: time });
+        }
+        Ok(())
+    }
+}
+
+/// Integrator settings. The defaults hold the model's checks (energy to 1e-8,
+/// step-size independence to 1e-6 body weights) with margin.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Tolerances {
+    /// Relative tolerance of the walk's integrator.
+    pub rtol: f64,
+    /// Absolute tolerance of the walk's integrator (m, m/s, J).
+    pub atol: f64,
+    /// Relative tolerance used while solving for the periodic gait.
+    pub orbit_rtol: f64,
+    /// Convergence threshold of the periodic-gait solve (m, m/s, s).
+    pub orbit_tol: f64,
+}
+
+impl Default for Tolerances {
+    fn default() -> Self {
+        Self { rtol: 1e-10, atol: 1e-12, orbit_rtol: 1e-13, orbit_tol: 1e-11 }
+    }
+}
