@@ -80,7 +80,8 @@ pub trait Observer {
     fn next_sample(&self) -> Option<f64> {
         None
     }
-    fn sample(&mut self, _t: f64, _y: &StateVec, _phase: &Phase) {}
+    /// The state at a sample time; `core` tells the phase and control in force then.
+    fn sample(&mut self, _t: f64, _y: &StateVec, _core: &Core) {}
 }
 
 /// An observer that watches nothing.
@@ -189,7 +190,7 @@ pub fn advance(
                     break;
                 }
                 let ys = interpolate(&mut solver, ts.max(t0), t1, &y1);
-                observer.sample(ts, &ys, &core.phase);
+                observer.sample(ts, &ys, core);
             }
             match hit {
                 None => {

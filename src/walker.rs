@@ -1,0 +1,592 @@
+//! The public face of the physics: build a [`Walker`] from [`Params`], advance it by
+//! a time step with the deck's motion, read its [`Outputs`]; save and restore its
+//! whole state exactly.
+
+use std::sync::Arc;
+
+use nalgebra::{Rotation2, Vector2, Vector3};
+
+use crate::angles::{leg_angle_rates, leg_angles, leg_from_angles};
+use crate::control::{feedback_state, Feedback};
+use crate::deck::Deck;
+use crate::dynamics::{self, com, com_velocity, foot, ix, leg_state, Constants, Leg, StateVec};
+use crate::gait::{Control, GaitEvent, Phase};
+use crate::integrate::{self, Core, Flow, IntegrationError, Observer, Settings};
+use crate::orbit::{self, Apex, GaitError, Orbit, OrbitSpec};
+use crate::params::{ParamError, Params, Placement, Range, Tolerances};
+
+/// Why a walker could not be built or advanced.
+#[derive(Clone, Debug, PartialEq)]
+pub enum WalkerError {
+    Param(ParamError),
+    /// No periodic gait exists for these parameters; the message says what to change.
+    NoGait(String),
+    /// The walk ended (a fall) or the integrator failed; the state is as before the call.
+    Walk(IntegrationError),
+    /// A bad argument to a call (a time step or deck input that is not finite).
+    Input(String),
+}
+
+impl std::fmt::Display for WalkerError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            WalkerError::Param(e) => write!(f, "{e}"),
+            WalkerError::NoGait(s) | WalkerError::Input(s) => write!(f, "{s}"),
+            WalkerError::Walk(e) => write!(f, "{e}"),
+        }
+    }
+}
+
+impl std::error::Error for WalkerError {}
+
+impl From<ParamError> for WalkerError {
+    fn from(e: ParamError) -> Self {
+        WalkerError::Param(e)
+    }
+}
+
+/// The structure's motion at the walker's contact, in the structure's frame.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct DeckInput {
+    /// Deck displacement, m.
+    pub displacement: Vector3<f64>,
+    /// Deck velocity, m/s.
+    pub velocity: Vector3<f64>,
+}
+
+/// One foot's share of the outputs.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct FootOutput {
+    /// Ground reaction force on the walker, structure frame, N (the load is minus it).
+    pub grf: Vector3<f64>,
+    /// Contact point (centre of pressure) in the structure's material frame (deck
+    /// displacement removed), m: where the load acts on the structure.
+    pub contact_point: Vector2<f64>,
+    pub contact: bool,
+    /// The paper's 2D and 3D leg angles (rad) and the leg length (m), in the walker's
+    /// heading frame; a swinging leg is reported at its impact angle and rest length.
+    pub theta: f64,
+    pub phi: f64,
+    pub length: f64,
+}
+
+/// Energy bookkeeping since the walker stepped on, J.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct EnergyBalance {
+    pub damper_loss: f64,
+    pub push_work: f64,
+    pub deck_work: f64,
+    pub liftoff_loss: f64,
+}
+
+/// Everything the walker reports at an instant (fmu.md's outputs).
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Outputs {
+    pub time: f64,
+    /// Total GRF on the walker, structure frame, N.
+    pub grf: Vector3<f64>,
+    /// Total GRF in body weights.
+    pub grf_bw: Vector3<f64>,
+    pub left: FootOutput,
+    pub right: FootOutput,
+    /// CoM position and velocity, structure frame.
+    pub com: Vector3<f64>,
+    pub com_velocity: Vector3<f64>,
+    /// Half cycles (apexes) completed since the start.
+    pub step_count: u64,
+    /// Mechanical energy ½ m v² + m g z + spring energy, J.
+    pub energy: f64,
+    pub balance: EnergyBalance,
+}
+
+impl Outputs {
+    pub fn foot(&self, leg: Leg) -> &FootOutput {
+        match leg {
+            Leg::Left => &self.left,
+            Leg::Right => &self.right,
+        }
+    }
+}
+
+/// The solved periodic gait and the feedback that holds the walker on it; shared
+/// (read-only) by every walker built from the same parameters.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Gait {
+    pub orbit: Orbit,
+    pub feedback: Option<Feedback>,
+    /// Mean walking speed, m/s; step length and width, m.
+    pub speed: f64,
+    pub step_length: f64,
+    pub step_width: f64,
+    /// The apex in the paper's coordinates: leg length, θ0, φ0, θ̇0, φ̇0.
+    pub apex_length: f64,
+    pub theta0: f64,
+    pub phi0: f64,
+    pub theta_dot0: f64,
+    pub phi_dot0: f64,
+}
+
+impl Gait {
+    /// Solves the periodic gait of `params` (docs/model.md §6–7).
+    pub fn solve(params: &Params, tolerances: &Tolerances) -> Result<Self, WalkerError> {
+        params.validate()?;
+        let k = Constants::new(params);
+        if params.zeta > 0.0 && !params.push_off {
+            return Err(WalkerError::NoGait(format!(
+                "with damping (zeta = {}) and no push-off the walker loses energy every step and \
+                 has no periodic gait: set zeta = 0 or enable push_off",
+                params.zeta
+            )));
+        }
+        let spec = OrbitSpec {
+            lateral_ratio: params.theta0.sin() * params.phi0.sin(),
+            alpha: params.alpha0,
+            f_step: params.f_step,
+            push_enabled: params.push_off,
+        };
+        let settings = Settings { rtol: tolerances.orbit_rtol, atol: tolerances.orbit_rtol * 0.1 };
+        let orbit = solve_with_guesses(&k, params, &spec, &settings, tolerances.orbit_tol)?;
+        let feedback = if params.feedback {
+            Some(Feedback::design(&k, &orbit, params.push_off, &settings).map_err(|e| {
+                WalkerError::NoGait(format!("the periodic gait at f_step = {} Hz cannot be balanced: {e}", params.f_step))
+            })?)
+        } else {
+            None
+        };
+        let hc = &orbit.half_cycle;
+        let d = orbit.apex.d;
+        let ratio = k.r_foot / d.norm();
+        let w = Vector3::new(orbit.apex.w.x, orbit.apex.w.y, 0.0);
+        let d_dot = (w + d.normalize() * (ratio * w.z)) / (1.0 + ratio * d.z / d.norm());
+        let (theta0, phi0) = leg_angles(&d);
+        let (theta_dot0, phi_dot0) = leg_angle_rates(&d, &d_dot);
+        Ok(Self {
+            speed: hc.foot_step.x / hc.period,
+            step_length: hc.foot_step.x,
+            step_width: hc.foot_step.y.abs(),
+            apex_length: d.norm(),
+            theta0,
+            phi0,
+            theta_dot0,
+            phi_dot0,
+            feedback,
+            orbit,
+        })
+    }
+}
+
+/// The shooting solve from the paper's initial state (θ0, φ0, θ̇0, φ̇0) and, failing
+/// that, from a start built from the step frequency; a parameter set with no gait
+/// is reported with the direction in which to move f_step.
+fn solve_with_guesses(
+    k: &Constants,
+    params: &Params,
+    spec: &OrbitSpec,
+    settings: &Settings,
+    tol: f64,
+) -> Result<Orbit, WalkerError> {
+    let l_guess = params.l0 - 0.7 * params.weight() / params.k;
+    let control = Control { alpha: params.alpha0, step_offset: 0.6 * l_guess * spec.lateral_ratio, push_rate: 0.04 };
+    let paper = {
+        let l_dot = l_guess * params.theta_dot0 * params.theta0.tan();
+        let (d, d_dot) =
+            leg_from_angles(l_guess, params.theta0, params.phi0, l_dot, params.theta_dot0, params.phi_dot0);
+        let w = d_dot * (1.0 + k.r_foot * d.z / (l_guess * l_guess));
+        Apex { d, w: Vector2::new(w.x, w.y) }
+    };
+    // Step length ≈ 2 l0 sin α0 less the double-support overlap: speed ≈ 0.85 that f_step.
+    let speed = 0.85 * 2.0 * params.l0 * params.alpha0.sin() * params.f_step;
+    let physical = Apex { d: Vector3::new(0.0, spec.lateral_ratio * l_guess, l_guess), w: Vector2::new(speed, 0.0) };
+    let mut last = None;
+    for guess in [paper, physical] {
+        match orbit::solve(k, spec, (&guess, &control), settings, tol) {
+            Ok(orbit) => return Ok(orbit),
+            Err(e) => last = Some(e),
+        }
+    }
+    Err(no_gait_message(k, params, spec, settings, tol, last.expect("tried at least one guess")))
+}
+
+/// Finds which way f_step must move for a gait to exist, by trying the frequencies
+/// of ordinary walking, and says so.
+fn no_gait_message(
+    k: &Constants,
+    params: &Params,
+    spec: &OrbitSpec,
+    settings: &Settings,
+    tol: f64,
+    error: GaitError,
+) -> WalkerError {
+    let l_guess = params.l0 - 0.7 * params.weight() / params.k;
+    let works = |f: f64| {
+        let s = OrbitSpec { f_step: f, ..*spec };
+        let speed = 0.85 * 2.0 * params.l0 * params.alpha0.sin() * f;
+        let guess = Apex { d: Vector3::new(0.0, spec.lateral_ratio * l_guess, l_guess), w: Vector2::new(speed, 0.0) };
+        let control = Control { alpha: params.alpha0, step_offset: 0.6 * l_guess * spec.lateral_ratio, push_rate: 0.04 };
+        orbit::solve(k, &s, (&guess, &control), settings, tol).is_ok()
+    };
+    let probes = [1.6, 1.8, 2.0, 2.2];
+    let lower = probes.iter().any(|&f| f < params.f_step && works(f));
+    let higher = probes.iter().any(|&f| f > params.f_step && works(f));
+    let advice = match (lower, higher) {
+        (true, false) => "lower f_step".to_string(),
+        (false, true) => "raise f_step".to_string(),
+        (true, true) => "move f_step towards 1.8 Hz".to_string(),
+        (false, false) => format!(
+            "no step frequency from 1.6 to 2.2 Hz walks either: move alpha0 (now {:.3} rad) or k (now {} N/m) towards the defaults",
+            params.alpha0, params.k
+        ),
+    };
+    WalkerError::NoGait(format!(
+        "no periodic gait at f_step = {} Hz with these parameters ({error}); {advice}",
+        params.f_step
+    ))
+}
+
+/// The walker's whole dynamic state: plain data. Restoring it continues bit-identically.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WalkerState {
+    pub time: f64,
+    pub core: Core,
+    pub steps: u64,
+    pub on_structure: bool,
+    /// Where the walking line lies (walker frame lateral coordinate), m.
+    pub path_y: f64,
+    /// The last deck input, for outputs.
+    pub deck: DeckInput,
+}
+
+/// A pedestrian walking on a structure.
+#[derive(Clone, Debug)]
+pub struct Walker {
+    params: Params,
+    placement: Placement,
+    k: Constants,
+    settings: Settings,
+    gait: Arc<Gait>,
+    rotation: Rotation2<f64>,
+    state: WalkerState,
+}
+
+impl Walker {
+    /// The default walker: on the periodic gait of `params`, starting at the origin
+    /// at t = 0 heading along x.
+    pub fn new(params: Params) -> Result<Self, WalkerError> {
+        Self::with(params, Placement::default(), Tolerances::default())
+    }
+
+    pub fn with(params: Params, placement: Placement, tolerances: Tolerances) -> Result<Self, WalkerError> {
+        let gait = Arc::new(Gait::solve(&params, &tolerances)?);
+        Self::from_gait(params, placement, tolerances, gait)
+    }
+
+    /// A walker on an already solved gait (many pedestrians with the same parameters
+    /// share one solve); `gait` must have been solved for `params`.
+    pub fn from_gait(
+        params: Params,
+        placement: Placement,
+        tolerances: Tolerances,
+        gait: Arc<Gait>,
+    ) -> Result<Self, WalkerError> {
+        params.validate()?;
+        placement.validate()?;
+        for (name, value) in [("rtol", tolerances.rtol), ("atol", tolerances.atol)] {
+            let range = Range { min: 1e-15, max: 1e-3, min_open: false, max_open: false, unit: "1" };
+            if !range.contains(value) {
+                return Err(ParamError { name, value, range }.into());
+            }
+        }
+        let k = Constants::new(&params);
+        let apex = gait.orbit.apex;
+        let stance = Leg::Right;
+        let foot_at = Vector2::new(-apex.d.x, -apex.d.y);
+        let y = apex.state(stance, foot_at, k.r_foot);
+        let path_y = foot_at.y + 0.5 * gait.step_width;
+        let core = Core {
+            t: placement.t_start,
+            y,
+            phase: Phase::at_apex(stance, params.push_off),
+            control: gait.orbit.control,
+            h: 1e-3,
+            liftoff_loss: 0.0,
+        };
+        let state = WalkerState {
+            time: 0.0,
+            core,
+            steps: 0,
+            on_structure: false,
+            path_y,
+            deck: DeckInput::default(),
+        };
+        let mut walker = Self {
+            params,
+            placement,
+            k,
+            settings: Settings { rtol: tolerances.rtol, atol: tolerances.atol },
+            rotation: Rotation2::new(placement.heading),
+            gait,
+            state,
+        };
+        walker.state.time = placement.t_start.min(0.0);
+        walker.update_control();
+        Ok(walker)
+    }
+
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+    pub fn placement(&self) -> &Placement {
+        &self.placement
+    }
+    pub fn gait(&self) -> &Arc<Gait> {
+        &self.gait
+    }
+    pub fn time(&self) -> f64 {
+        self.state.time
+    }
+    pub fn save(&self) -> WalkerState {
+        self.state
+    }
+    pub fn restore(&mut self, state: &WalkerState) {
+        self.state = *state;
+    }
+
+    /// Moves the start away from the orbit (for studies of balance): CoM position and
+    /// velocity changes in the walker's frame; only before the walk has begun.
+    pub fn perturb_start(&mut self, com_offset: Vector3<f64>, velocity_change: Vector3<f64>) -> Result<(), WalkerError> {
+        if self.state.on_structure {
+            return Err(WalkerError::Input("the start can only be perturbed before the walk begins".into()));
+        }
+        for a in 0..3 {
+            self.state.core.y[ix::R + a] += com_offset[a];
+            self.state.core.y[ix::V + a] += velocity_change[a];
+        }
+        self.update_control();
+        Ok(())
+    }
+
+    /// Sets the control for the half cycle that starts at the current apex.
+    fn update_control(&mut self) {
+        let core = &mut self.state.core;
+        let stance = core.phase.single_stance().expect("at an apex");
+        core.control = control_at_apex(&self.gait, &self.k, &core.y, stance, self.state.path_y, &Deck::STILL, core.t);
+    }
+
+    fn walker_deck(&self, input: &DeckInput, t: f64) -> Deck {
+        let inverse = self.rotation.inverse();
+        let v = inverse * Vector2::new(input.velocity.x, input.velocity.y);
+        Deck { z_ref: input.displacement.z, t_ref: t, velocity: Vector3::new(v.x, v.y, input.velocity.z) }
+    }
+
+    /// Advances the walker by `dt` with the deck moving at `deck`'s velocity from
+    /// `deck`'s displacement (held over the step). On error the walker is unchanged.
+    pub fn advance(&mut self, dt: f64, deck: &DeckInput) -> Result<Outputs, WalkerError> {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(WalkerError::Input(format!("the time step must be finite and positive, not {dt}")));
+        }
+        if !(deck.displacement.iter().chain(deck.velocity.iter()).all(|x| x.is_finite())) {
+            return Err(WalkerError::Input("the deck's displacement and velocity must be finite".into()));
+        }
+        let saved = self.state;
+        let result = self.advance_inner(dt, deck, &mut NoSamples);
+        match result {
+            Ok(()) => Ok(self.outputs()),
+            Err(e) => {
+                self.state = saved;
+                Err(e)
+            }
+        }
+    }
+
+    /// Walks on a still deck for `duration`, the integrator choosing its own steps,
+    /// and hands `sink` the outputs every `sample_dt` from the dense output.
+    pub fn run(&mut self, duration: f64, sample_dt: f64, sink: &mut dyn FnMut(&Outputs)) -> Result<(), WalkerError> {
+        if !(duration.is_finite() && duration > 0.0 && sample_dt.is_finite() && sample_dt > 0.0) {
+            return Err(WalkerError::Input("duration and sample interval must be finite and positive".into()));
+        }
+        let saved = self.state;
+        let t0 = self.state.time;
+        let count = (duration / sample_dt + 1e-9).floor() as u64;
+        let mut samples = Samples { walker: self.clone(), t0, dt: sample_dt, next: 1, count, sink };
+        // Samples before the walker steps on are still outputs (zero force).
+        let result = self.advance_inner(duration, &DeckInput::default(), &mut samples);
+        if let Err(e) = result {
+            self.state = saved;
+            return Err(e);
+        }
+        Ok(())
+    }
+
+    fn advance_inner(&mut self, dt: f64, input: &DeckInput, samples: &mut dyn SampleSink) -> Result<(), WalkerError> {
+        let t_end = self.state.time + dt;
+        let t_start = self.placement.t_start;
+        if t_end <= t_start {
+            samples.idle_until(t_end);
+            self.state.time = t_end;
+            self.state.deck = *input;
+            return Ok(());
+        }
+        if !self.state.on_structure {
+            samples.idle_until(t_start);
+            // Step onto the deck where it is now.
+            self.state.core.y[ix::R + 2] += input.displacement.z;
+            self.state.on_structure = true;
+        }
+        let deck = self.walker_deck(input, self.state.time);
+        let mut watch =
+            Watch { gait: &self.gait, k: &self.k, path_y: self.state.path_y, steps: self.state.steps, samples, deck };
+        integrate::advance(&mut self.state.core, &self.k, t_end, &deck, &self.settings, &mut watch)
+            .map_err(WalkerError::Walk)?;
+        self.state.steps = watch.steps;
+        self.state.time = t_end;
+        self.state.core.t = t_end;
+        self.state.deck = *input;
+        Ok(())
+    }
+
+    /// The outputs at the current instant.
+    pub fn outputs(&self) -> Outputs {
+        let s = &self.state;
+        let deck = self.walker_deck(&s.deck, s.core.t);
+        self.outputs_of(s.time, &s.core.y, &s.core.phase, &s.core.control, &deck, &s.deck, s.on_structure, s.steps, s.core.liftoff_loss)
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn outputs_of(
+        &self,
+        time: f64,
+        y: &StateVec,
+        phase: &Phase,
+        control: &Control,
+        deck: &Deck,
+        input: &DeckInput,
+        on_structure: bool,
+        steps: u64,
+        liftoff_loss: f64,
+    ) -> Outputs {
+        let to_structure = |v: Vector3<f64>| {
+            let h = self.rotation * Vector2::new(v.x, v.y);
+            Vector3::new(h.x, h.y, v.z)
+        };
+        let origin = Vector2::new(self.placement.x0, self.placement.y0);
+        let mut out = Outputs {
+            time,
+            com: to_structure(com(y)) + Vector3::new(origin.x, origin.y, 0.0),
+            com_velocity: to_structure(com_velocity(y)),
+            step_count: steps,
+            ..Default::default()
+        };
+        for leg in Leg::BOTH {
+            let in_contact = on_structure && phase.support.contact[leg.index()];
+            let foot_out = if in_contact {
+                let s = leg_state(&self.k, y, leg, time, &phase.support, deck);
+                let (theta, phi) = leg_angles(&s.d);
+                let p = origin + self.rotation * foot(y, leg)
+                    - Vector2::new(input.displacement.x, input.displacement.y);
+                FootOutput { grf: to_structure(s.grf), contact_point: p, contact: true, theta, phi, length: s.length }
+            } else {
+                FootOutput { theta: control.alpha, phi: 0.0, length: self.k.l0, ..Default::default() }
+            };
+            out.grf += foot_out.grf;
+            match leg {
+                Leg::Left => out.left = foot_out,
+                Leg::Right => out.right = foot_out,
+            }
+        }
+        out.grf_bw = out.grf / self.params.weight();
+        out.energy = dynamics::mechanical_energy(&self.k, time, y, &phase.support, deck);
+        out.balance = EnergyBalance {
+            damper_loss: y[ix::DAMPER_LOSS],
+            push_work: y[ix::PUSH_WORK],
+            deck_work: y[ix::DECK_WORK],
+            liftoff_loss,
+        };
+        out
+    }
+}
+
+fn control_at_apex(gait: &Gait, k: &Constants, y: &StateVec, stance: Leg, path_y: f64, deck: &Deck, t: f64) -> Control {
+    match &gait.feedback {
+        Some(feedback) => {
+            let apex = Apex::measure(y, stance, k.r_foot, deck, t);
+            feedback.control(&feedback_state(&apex, foot(y, stance), stance, path_y))
+        }
+        None => gait.orbit.control,
+    }
+}
+
+/// Receives the state at sample times during a run.
+trait SampleSink {
+    fn next_time(&self) -> Option<f64>;
+    fn take(&mut self, t: f64, y: &StateVec, phase: &Phase, control: &Control, steps: u64, liftoff_loss: f64);
+    /// Samples before the walker steps on (nothing integrates then).
+    fn idle_until(&mut self, t: f64);
+}
+
+struct NoSamples;
+impl SampleSink for NoSamples {
+    fn next_time(&self) -> Option<f64> {
+        None
+    }
+    fn take(&mut self, _: f64, _: &StateVec, _: &Phase, _: &Control, _: u64, _: f64) {}
+    fn idle_until(&mut self, _: f64) {}
+}
+
+struct Samples<'a> {
+    walker: Walker,
+    t0: f64,
+    dt: f64,
+    next: u64,
+    count: u64,
+    sink: &'a mut dyn FnMut(&Outputs),
+}
+
+impl SampleSink for Samples<'_> {
+    fn next_time(&self) -> Option<f64> {
+        (self.next <= self.count).then(|| self.t0 + self.next as f64 * self.dt)
+    }
+    fn take(&mut self, t: f64, y: &StateVec, phase: &Phase, control: &Control, steps: u64, liftoff_loss: f64) {
+        let w = &self.walker;
+        let deck = Deck::STILL;
+        let out = w.outputs_of(t, y, phase, control, &deck, &DeckInput::default(), true, steps, liftoff_loss);
+        (self.sink)(&out);
+        self.next += 1;
+    }
+    fn idle_until(&mut self, t: f64) {
+        while let Some(ts) = self.next_time() {
+            if ts > t {
+                break;
+            }
+            let mut out = self.walker.outputs();
+            out.time = ts;
+            (self.sink)(&out);
+            self.next += 1;
+        }
+    }
+}
+
+/// Watches the walk: feedback at every apex, samples for a run.
+struct Watch<'a> {
+    gait: &'a Gait,
+    k: &'a Constants,
+    path_y: f64,
+    steps: u64,
+    samples: &'a mut dyn SampleSink,
+    deck: Deck,
+}
+
+impl Observer for Watch<'_> {
+    fn event(&mut self, core: &mut Core, event: GaitEvent) -> Flow {
+        if let GaitEvent::Apex(stance) = event {
+            self.steps += 1;
+            core.control = control_at_apex(self.gait, self.k, &core.y, stance, self.path_y, &self.deck, core.t);
+        }
+        Flow::Continue
+    }
+    fn next_sample(&self) -> Option<f64> {
+        self.samples.next_time()
+    }
+    fn sample(&mut self, t: f64, y: &StateVec, core: &Core) {
+        self.samples.take(t, y, &core.phase, &core.control, self.steps, core.liftoff_loss);
+    }
+}
