@@ -3,9 +3,9 @@
 //! and push-off rate, u = −K δs, with K the discrete LQR gain of the linearised
 //! apex-to-apex map. On the orbit δs = 0, so the feedback is silent there.
 
-use nalgebra::{Complex, DMatrix, DVector, Vector2};
+use nalgebra::{Complex, DMatrix, DVector};
 
-use crate::dynamics::{Constants, Leg};
+use crate::dynamics::Constants;
 use crate::gait::Control;
 use crate::integrate::Settings;
 use crate::orbit::{half_cycle, Apex, GaitError, Orbit};
@@ -39,13 +39,6 @@ pub struct Feedback {
     pub u_star: Control,
     /// Which controls are in use (push-off may be off).
     pub active: [bool; CONTROLS],
-}
-
-/// Feedback state of a walker at an apex on `stance`: mirrored apex state plus the
-/// foot's mirrored lateral offset from the walking line at y = path_y.
-pub fn feedback_state(apex: &Apex, stance_foot: Vector2<f64>, stance: Leg, path_y: f64) -> [f64; STATE] {
-    let a = apex.to_array();
-    [a[0], a[1], a[2], a[3], a[4], stance.mirror_sign() * (stance_foot.y - path_y)]
 }
 
 fn control_vector(c: &Control) -> [f64; CONTROLS] {

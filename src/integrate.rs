@@ -1,21 +1,25 @@
-//! Integration of the walker between events: DOP853 (8th order, embedded error
-//! estimate, 7th-order dense output) from the `differential-equations` crate, with
-//! the gait events located on its dense output by an Illinois root search.
+//! Integration of the walker between events: Dormand & Prince's DOP853 (8th order,
+//! embedded 5th- and 3rd-order error estimates, 7th-order dense output; Hairer,
+//! Nørsett & Wanner, Solving ODEs I, §II.10), with the gait events located on its
+//! dense output by an Illinois root search.
+//!
+//! The coefficients are those of the `differential-equations` crate's tableau; the
+//! stepping is ours (docs/model.md §8 says why): it allocates nothing, computes
+//! the three extra dense-output stages only for a step in which an event fires or
+//! a sample is wanted, and evaluates the interpolant in Hairer's form.
 //!
 //! The integrator is restarted at every event and at every call (the deck's input may
 //! change there), from a state that is plain data ([`Core`]): saving and restoring a
 //! walker is copying that struct, and its continuation is bit-identical.
 
-use differential_equations::interpolate::Interpolation;
-use differential_equations::methods::{DormandPrince, ExplicitRungeKutta, Ordinary};
-use differential_equations::ode::{OrdinaryNumericalMethod, ODE};
-use differential_equations::status::Status;
+use std::sync::OnceLock;
+
+use differential_equations::tableau::ButcherTableau;
 
 use crate::deck::Deck;
-use crate::dynamics::{rhs, Constants, StateVec};
+use crate::dynamics::{rhs, Constants, StateVec, N};
 use crate::gait::{apply_event, armed_events, event_value, Control, Fall, GaitEvent, Phase, MAX_EVENTS};
 
-type Dop853 = ExplicitRungeKutta<Ordinary, DormandPrince, f64, StateVec, 8, 12, 16>;
 
 /// Everything that determines the walker's future: plain data, `Copy`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -95,18 +99,6 @@ pub struct Settings {
     pub atol: f64,
 }
 
-struct Model<'a> {
-    k: &'a Constants,
-    phase: Phase,
-    deck: Deck,
-}
-
-impl ODE<f64, StateVec> for Model<'_> {
-    fn diff(&self, t: f64, y: &StateVec, dydt: &mut StateVec) {
-        rhs(self.k, t, y, &self.phase.support, &self.deck, dydt);
-    }
-}
-
 fn event_values(
     events: &[GaitEvent],
     k: &Constants,
@@ -125,6 +117,181 @@ fn event_values(
 /// Largest step the integrator may take, s (well below a stance phase).
 const H_MAX: f64 = 0.05;
 
+/// DOP853's coefficients: stages (c, a), weights (b), error estimators (er: 5th
+/// order; b − bh: 3rd order) and the dense-output rows d (Hairer's d4j..d7j).
+struct Tableau {
+    c: [f64; 16],
+    a: [[f64; 16]; 16],
+    b: [f64; 12],
+    err5: [f64; 12],
+    err3: [f64; 12],
+    d: [[f64; 16]; 4],
+}
+
+fn tableau() -> &'static Tableau {
+    static TABLEAU: OnceLock<Tableau> = OnceLock::new();
+    TABLEAU.get_or_init(|| {
+        let t = ButcherTableau::<f64, 12, 16>::dop853();
+        let (bh, er, bi) = (t.bh.expect("DOP853 has bh"), t.er.expect("DOP853 has er"), t.bi.expect("DOP853 has bi"));
+        let mut err3 = [0.0; 12];
+        for i in 0..12 {
+            err3[i] = t.b[i] - bh[i];
+        }
+        Tableau { c: t.c, a: t.a, b: t.b, err5: er, err3, d: [bi[4], bi[5], bi[6], bi[7]] }
+    })
+}
+
+/// One DOP853 integrator over a fixed right-hand side, from (t, y).
+struct Stepper<'a, F: Fn(f64, &StateVec, &mut StateVec)> {
+    f: F,
+    tab: &'a Tableau,
+    rtol: f64,
+    atol: f64,
+    t: f64,
+    y: StateVec,
+    /// f(t, y): the first stage (FSAL).
+    f0: StateVec,
+    /// The stages of the last accepted step, for its dense output.
+    k: [StateVec; 16],
+    t_prev: f64,
+    y_prev: StateVec,
+    h_prev: f64,
+    dense: Option<[StateVec; 8]>,
+}
+
+impl<'a, F: Fn(f64, &StateVec, &mut StateVec)> Stepper<'a, F> {
+    fn new(f: F, tab: &'a Tableau, settings: &Settings, t: f64, y: StateVec) -> Self {
+        let mut f0 = [0.0; N];
+        f(t, &y, &mut f0);
+        Self {
+            f,
+            tab,
+            rtol: settings.rtol,
+            atol: settings.atol,
+            t,
+            y,
+            f0,
+            k: [[0.0; N]; 16],
+            t_prev: t,
+            y_prev: y,
+            h_prev: 0.0,
+            dense: None,
+        }
+    }
+
+    fn stage(&mut self, i: usize, h: f64) {
+        let mut ys = self.y;
+        for j in 0..i {
+            let a = self.tab.a[i][j];
+            if a != 0.0 {
+                let ha = h * a;
+                for (v, kj) in ys.iter_mut().zip(&self.k[j]) {
+                    *v += ha * kj;
+                }
+            }
+        }
+        let mut out = [0.0; N];
+        (self.f)(self.t + self.tab.c[i] * h, &ys, &mut out);
+        self.k[i] = out;
+    }
+
+    /// Tries a step of size h; returns whether it was accepted and the next step size.
+    fn step(&mut self, h: f64) -> (bool, f64) {
+        let tab = self.tab;
+        self.k[0] = self.f0;
+        for i in 1..12 {
+            self.stage(i, h);
+        }
+        let mut y1 = self.y;
+        let (mut err5, mut err3) = (0.0, 0.0);
+        for n in 0..N {
+            let (mut inc, mut e5, mut e3) = (0.0, 0.0, 0.0);
+            for i in 0..12 {
+                let k = self.k[i][n];
+                inc += tab.b[i] * k;
+                e5 += tab.err5[i] * k;
+                e3 += tab.err3[i] * k;
+            }
+            y1[n] += h * inc;
+            let scale = self.atol + self.rtol * self.y[n].abs().max(y1[n].abs());
+            err5 += (e5 / scale).powi(2);
+            err3 += (e3 / scale).powi(2);
+        }
+        let mut deno = err5 + 0.01 * err3;
+        if deno <= 0.0 {
+            deno = 1.0;
+        }
+        let err = h.abs() * err5 * (1.0 / (deno * N as f64)).sqrt();
+        // Hairer's controller: safety 0.9, growth at most ×6, shrink at most ×1/3.
+        let fac = (err.powf(0.125) / 0.9).clamp(1.0 / 6.0, 3.0);
+        let h_next = (h / fac).min(H_MAX);
+        if err > 1.0 || !err.is_finite() {
+            let h_next = if err.is_finite() { h / fac.max(1.0) } else { 0.25 * h };
+            return (false, h_next);
+        }
+        let mut f1 = [0.0; N];
+        (self.f)(self.t + h, &y1, &mut f1);
+        self.t_prev = self.t;
+        self.y_prev = self.y;
+        self.h_prev = h;
+        self.t += h;
+        self.y = y1;
+        self.k[12] = f1;
+        self.f0 = f1;
+        self.dense = None;
+        (true, h_next)
+    }
+
+    /// Coefficients of the last step's interpolant (three more stages, once).
+    fn dense(&mut self) -> &[StateVec; 8] {
+        if self.dense.is_none() {
+            // The extra stages are evaluated from the step's start.
+            let (t, y, h) = (self.t, self.y, self.h_prev);
+            self.t = self.t_prev;
+            self.y = self.y_prev;
+            for i in 13..16 {
+                self.stage(i, h);
+            }
+            self.t = t;
+            self.y = y;
+            let mut cont = [[0.0; N]; 8];
+            for n in 0..N {
+                let diff = self.y[n] - self.y_prev[n];
+                let bspl = h * self.k[0][n] - diff;
+                cont[0][n] = self.y_prev[n];
+                cont[1][n] = diff;
+                cont[2][n] = bspl;
+                cont[3][n] = diff - h * self.k[12][n] - bspl;
+                for (row, d) in self.tab.d.iter().enumerate() {
+                    let mut sum = 0.0;
+                    for (j, dj) in d.iter().enumerate() {
+                        sum += dj * self.k[j][n];
+                    }
+                    cont[4 + row][n] = h * sum;
+                }
+            }
+            self.dense = Some(cont);
+        }
+        self.dense.as_ref().expect("just computed")
+    }
+
+    /// The dense output at t within the last step; its end state at its end.
+    fn at(&mut self, t: f64) -> StateVec {
+        if t >= self.t {
+            return self.y;
+        }
+        let s = (t - self.t_prev) / self.h_prev;
+        let s1 = 1.0 - s;
+        let c = self.dense();
+        let mut out = [0.0; N];
+        for n in 0..N {
+            let conpar = c[4][n] + s * (c[5][n] + s1 * (c[6][n] + s * c[7][n]));
+            out[n] = c[0][n] + s * (c[1][n] + s1 * (c[2][n] + s * (c[3][n] + s1 * conpar)));
+        }
+        out
+    }
+}
+
 /// Advances `core` to `t_end` (or until the observer stops at an event), the deck
 /// moving as `deck` says throughout.
 pub fn advance(
@@ -135,39 +302,37 @@ pub fn advance(
     settings: &Settings,
     observer: &mut dyn Observer,
 ) -> Result<Reached, IntegrationError> {
-    let template: Dop853 = ExplicitRungeKutta::dop853()
-        .rtol(settings.rtol)
-        .atol(settings.atol)
-        .h_max(H_MAX)
-        .max_steps(usize::MAX);
+    let tab = tableau();
     let mut g_prev = [0.0; MAX_EVENTS];
     let mut g_new = [0.0; MAX_EVENTS];
     while core.t < t_end {
         let (events, n) = armed_events(&core.phase);
         let events = &events[..n];
-        let model = Model { k, phase: core.phase, deck: *deck };
-        let mut solver = template.clone();
-        let remaining = t_end - core.t;
-        solver.h0 = core.h.min(remaining);
-        solver
-            .init(&model, core.t, t_end, &core.y)
-            .map_err(|e| IntegrationError::Solver { t: core.t, message: format!("{e:?}") })?;
+        let support = core.phase.support;
+        let f = |t: f64, y: &StateVec, dy: &mut StateVec| rhs(k, t, y, &support, deck, dy);
+        let mut stepper = Stepper::new(f, tab, settings, core.t, core.y);
         event_values(events, k, core.t, &core.y, &core.phase, &core.control, deck, &mut g_prev);
+        let mut rejects = 0;
         loop {
-            let t0 = solver.t();
+            let t0 = stepper.t;
             let remaining = t_end - t0;
             let clipped = core.h >= remaining;
-            solver.set_h(core.h.min(remaining));
-            solver
-                .step(&model)
-                .map_err(|e| IntegrationError::Solver { t: t0, message: format!("{e:?}") })?;
-            if matches!(solver.status(), Status::RejectedStep) {
-                core.h = solver.h();
+            let h = core.h.min(remaining);
+            let (accepted, h_next) = stepper.step(h);
+            if !accepted {
+                rejects += 1;
+                if rejects > 50 || h_next < 1e-14 * t0.abs().max(1.0) {
+                    return Err(IntegrationError::Solver {
+                        t: t0,
+                        message: format!("step size fell to {h_next:.3e} s"),
+                    });
+                }
+                core.h = h_next;
                 continue;
             }
-            let t1 = solver.t();
-            core.h = if clipped { core.h.min(solver.h()) } else { solver.h() };
-            let y1 = *solver.y();
+            rejects = 0;
+            core.h = if clipped { core.h.min(h_next) } else { h_next };
+            let (t1, y1) = (stepper.t, stepper.y);
             event_values(events, k, t1, &y1, &core.phase, &core.control, deck, &mut g_new);
             // The earliest event that fired in this step, located on the dense output.
             let mut hit: Option<(f64, usize)> = None;
@@ -175,7 +340,7 @@ pub fn advance(
                 if g_prev[i] > 0.0 && g_new[i] <= 0.0 {
                     let (phase, control) = (core.phase, core.control);
                     let g = |t: f64| {
-                        let yt = interpolate(&mut solver, t, t1, &y1);
+                        let yt = stepper.at(t);
                         event_value(events[i], k, t, &yt, &phase, &control, deck)
                     };
                     let te = locate(g, t0, t1, g_prev[i], g_new[i]);
@@ -189,7 +354,7 @@ pub fn advance(
                 if ts > t_seg {
                     break;
                 }
-                let ys = interpolate(&mut solver, ts.max(t0), t1, &y1);
+                let ys = stepper.at(ts.max(t0));
                 observer.sample(ts, &ys, core);
             }
             match hit {
@@ -202,7 +367,7 @@ pub fn advance(
                     }
                 }
                 Some((te, i)) => {
-                    core.y = interpolate(&mut solver, te, t1, &y1);
+                    core.y = stepper.at(te);
                     core.t = te;
                     let event = events[i];
                     if let GaitEvent::Fall(fall) = event {
@@ -220,16 +385,6 @@ pub fn advance(
     }
     Ok(Reached::End)
 }
-
-/// The dense output at t; the step's own end state at its end, so that a run cut at
-/// a communication point continues from exactly what it reported.
-fn interpolate(solver: &mut Dop853, t: f64, t1: f64, y1: &StateVec) -> StateVec {
-    if t >= t1 {
-        return *y1;
-    }
-    solver.interpolate(t).unwrap_or(*y1)
-}
-
 /// Root of a function that falls from g0 > 0 at t0 to g1 ≤ 0 at t1: the Illinois
 /// variant of regula falsi (superlinear, bracketing), to a time tolerance near
 /// rounding.
@@ -269,4 +424,49 @@ fn locate(mut g: impl FnMut(f64) -> f64, mut t0: f64, mut t1: f64, mut g0: f64, 
     }
     // The first instant at which the event has fired (g ≤ 0).
     t1
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// ẍ = −ω² x in the first two states; the rest stay still.
+    fn oscillator(_t: f64, y: &StateVec, dy: &mut StateVec) {
+        *dy = [0.0; N];
+        dy[0] = y[1];
+        dy[1] = -250.0 * y[0];
+    }
+
+    #[test]
+    fn dense_output_is_as_accurate_as_the_steps() {
+        let omega = 250f64.sqrt();
+        for rtol in [1e-8, 1e-10, 1e-12] {
+            let settings = Settings { rtol, atol: rtol * 1e-2 };
+            let mut y0 = [0.0; N];
+            y0[0] = 1.0;
+            let mut stepper = Stepper::new(oscillator, tableau(), &settings, 0.0, y0);
+            let (mut h, mut end_error, mut dense_error) = (1e-3, 0.0f64, 0.0f64);
+            while stepper.t < 5.0 {
+                let t0 = stepper.t;
+                let (accepted, next) = stepper.step(h);
+                h = next;
+                if !accepted {
+                    continue;
+                }
+                end_error = end_error.max((stepper.y[0] - (omega * stepper.t).cos()).abs());
+                for f in [0.2, 0.5, 0.9] {
+                    let t = t0 + f * (stepper.t - t0);
+                    dense_error = dense_error.max((stepper.at(t)[0] - (omega * t).cos()).abs());
+                }
+            }
+            assert!(end_error < 100.0 * rtol, "rtol {rtol}: global error {end_error:.2e}");
+            assert!(dense_error < 2.0 * end_error + 10.0 * rtol, "rtol {rtol}: dense {dense_error:.2e} vs {end_error:.2e}");
+        }
+    }
+
+    #[test]
+    fn illinois_finds_the_root_to_rounding() {
+        let root = locate(|t| 0.3 - t * t, 0.0, 1.0, 0.3, -0.7);
+        assert!((root - 0.3f64.sqrt()).abs() < 1e-15);
+    }
 }

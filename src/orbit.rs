@@ -61,7 +61,8 @@ pub struct HalfCycle {
     pub next: Apex,
     /// Its duration (the step period), s.
     pub period: f64,
-    /// Position of the new stance foot relative to the old one (walker frame), m.
+    /// Position of the new stance foot at its apex relative to the old one at its
+    /// apex (walker frame), m.
     pub foot_step: Vector2<f64>,
     /// Duration of double support, s.
     pub double_support: f64,
@@ -154,7 +155,8 @@ pub fn half_cycle(
     Ok(HalfCycle {
         next,
         period: core.t,
-        foot_step: foot(&core.y, Leg::Left) - foot(&core.y, Leg::Right),
+        // The right foot stood at the origin at the start apex (it rolled since).
+        foot_step: foot(&core.y, Leg::Left),
         double_support: lo - td,
     })
 }

@@ -7,7 +7,7 @@ use std::sync::Arc;
 use nalgebra::{Rotation2, Vector2, Vector3};
 
 use crate::angles::{leg_angle_rates, leg_angles, leg_from_angles};
-use crate::control::{feedback_state, Feedback};
+use crate::control::Feedback;
 use crate::deck::Deck;
 use crate::dynamics::{self, com, com_velocity, foot, ix, leg_state, Constants, Leg, StateVec};
 use crate::gait::{Control, GaitEvent, Phase};
@@ -254,6 +254,33 @@ pub struct WalkerState {
     pub path_y: f64,
     /// The last deck input, for outputs.
     pub deck: DeckInput,
+    /// The most recent apex passed (the start counts as one).
+    pub last_apex: ApexRecord,
+}
+
+/// An apex of the walk: when, on which leg, and the state there.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ApexRecord {
+    pub time: f64,
+    pub stance: Leg,
+    /// The apex state mirrored onto right-leg stance (compare with the orbit's).
+    pub apex: Apex,
+    /// Lateral offset of the stance foot from the walking line, mirrored, m.
+    pub foot_offset: f64,
+}
+
+impl ApexRecord {
+    fn measure(time: f64, y: &StateVec, stance: Leg, k: &Constants, deck: &Deck, path_y: f64) -> Self {
+        let apex = Apex::measure(y, stance, k.r_foot, deck, time);
+        let foot_offset = stance.mirror_sign() * (foot(y, stance).y - path_y);
+        Self { time, stance, apex, foot_offset }
+    }
+
+    /// The feedback state (apex state and foot offset) as one vector.
+    pub fn feedback_state(&self) -> [f64; crate::control::STATE] {
+        let a = self.apex.to_array();
+        [a[0], a[1], a[2], a[3], a[4], self.foot_offset]
+    }
 }
 
 /// A pedestrian walking on a structure.
@@ -317,6 +344,7 @@ impl Walker {
             on_structure: false,
             path_y,
             deck: DeckInput::default(),
+            last_apex: ApexRecord::measure(placement.t_start, &y, stance, &k, &Deck::STILL, path_y),
         };
         let mut walker = Self {
             params,
@@ -350,6 +378,10 @@ impl Walker {
     pub fn restore(&mut self, state: &WalkerState) {
         self.state = *state;
     }
+    /// The most recent apex (the start is the first).
+    pub fn last_apex(&self) -> &ApexRecord {
+        &self.state.last_apex
+    }
 
     /// Moves the start away from the orbit (for studies of balance): CoM position and
     /// velocity changes in the walker's frame; only before the walk has begun.
@@ -361,6 +393,8 @@ impl Walker {
             self.state.core.y[ix::R + a] += com_offset[a];
             self.state.core.y[ix::V + a] += velocity_change[a];
         }
+        let s = &mut self.state;
+        s.last_apex = ApexRecord::measure(s.core.t, &s.core.y, Leg::Right, &self.k, &Deck::STILL, s.path_y);
         self.update_control();
         Ok(())
     }
@@ -369,7 +403,8 @@ impl Walker {
     fn update_control(&mut self) {
         let core = &mut self.state.core;
         let stance = core.phase.single_stance().expect("at an apex");
-        core.control = control_at_apex(&self.gait, &self.k, &core.y, stance, self.state.path_y, &Deck::STILL, core.t);
+        core.control = control_of(&self.gait, &self.state.last_apex);
+        debug_assert_eq!(stance, self.state.last_apex.stance);
     }
 
     fn walker_deck(&self, input: &DeckInput, t: f64) -> Deck {
@@ -433,11 +468,19 @@ impl Walker {
             self.state.on_structure = true;
         }
         let deck = self.walker_deck(input, self.state.time);
-        let mut watch =
-            Watch { gait: &self.gait, k: &self.k, path_y: self.state.path_y, steps: self.state.steps, samples, deck };
+        let mut watch = Watch {
+            gait: &self.gait,
+            k: &self.k,
+            path_y: self.state.path_y,
+            steps: self.state.steps,
+            last_apex: self.state.last_apex,
+            samples,
+            deck,
+        };
         integrate::advance(&mut self.state.core, &self.k, t_end, &deck, &self.settings, &mut watch)
             .map_err(WalkerError::Walk)?;
         self.state.steps = watch.steps;
+        self.state.last_apex = watch.last_apex;
         self.state.time = t_end;
         self.state.core.t = t_end;
         self.state.deck = *input;
@@ -505,12 +548,9 @@ impl Walker {
     }
 }
 
-fn control_at_apex(gait: &Gait, k: &Constants, y: &StateVec, stance: Leg, path_y: f64, deck: &Deck, t: f64) -> Control {
+fn control_of(gait: &Gait, apex: &ApexRecord) -> Control {
     match &gait.feedback {
-        Some(feedback) => {
-            let apex = Apex::measure(y, stance, k.r_foot, deck, t);
-            feedback.control(&feedback_state(&apex, foot(y, stance), stance, path_y))
-        }
+        Some(feedback) => feedback.control(&apex.feedback_state()),
         None => gait.orbit.control,
     }
 }
@@ -571,6 +611,7 @@ struct Watch<'a> {
     k: &'a Constants,
     path_y: f64,
     steps: u64,
+    last_apex: ApexRecord,
     samples: &'a mut dyn SampleSink,
     deck: Deck,
 }
@@ -579,7 +620,8 @@ impl Observer for Watch<'_> {
     fn event(&mut self, core: &mut Core, event: GaitEvent) -> Flow {
         if let GaitEvent::Apex(stance) = event {
             self.steps += 1;
-            core.control = control_at_apex(self.gait, self.k, &core.y, stance, self.path_y, &self.deck, core.t);
+            self.last_apex = ApexRecord::measure(core.t, &core.y, stance, self.k, &self.deck, self.path_y);
+            core.control = control_of(self.gait, &self.last_apex);
         }
         Flow::Continue
     }
