@@ -162,15 +162,21 @@ impl Feedback {
     }
 }
 
-/// Discrete LQR gain K = (I + BᵀPB)⁻¹ BᵀPA for unit weights, P from iterating the
-/// Riccati equation; `None` if it does not converge (not stabilisable).
+/// Discount of future deviations in the LQR cost, Σ β^(2j) (|s̃_j|² + |ũ_j|²): it keeps
+/// the Riccati equation solvable where a mode cannot be controlled but is neutral,
+/// as the energy of the conservative walker is (no control does work there).
+const DISCOUNT: f64 = 0.99;
+
+/// Discrete LQR gain K = (I + BᵀPB)⁻¹ BᵀPA for unit weights and discount β, P from
+/// iterating the Riccati equation; `None` if it does not converge (not stabilisable).
 fn lqr_gain(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+    let (a, b) = (&(a * DISCOUNT), &(b * DISCOUNT));
     let n = a.nrows();
     let m = b.ncols();
     let q = DMatrix::<f64>::identity(n, n);
     let r = DMatrix::<f64>::identity(m, m);
     let mut p = q.clone();
-    for _ in 0..10_000 {
+    for _ in 0..100_000 {
         let btp = b.transpose() * &p;
         let s = &r + &btp * b;
         let gain = s.clone().lu().solve(&(&btp * a))?;

@@ -68,6 +68,9 @@ pub enum Fall {
     LegCollapsed(Leg),
     /// The CoM sank to the height of the foot centres.
     ComBelowFeet,
+    /// Touchdowns and liftoffs followed each other without pause (a deck moving
+    /// too violently to stand on).
+    LostFooting,
 }
 
 /// The events of the gait.
@@ -132,6 +135,21 @@ pub fn event_value(
             y[ix::R + 2] - k.l0 * control.alpha.cos() - (deck.height(t) + k.r_foot)
         }
         GaitEvent::Apex(_) => y[ix::V + 2] - deck.velocity.z,
+        // Not a crossing: found by counting events (integrate::Burst).
+        GaitEvent::Fall(Fall::LostFooting) => 1.0,
+    }
+}
+
+/// How far below zero an armed event's function may already be at the start of an
+/// integration interval before the event fires at once. Inputs that jump at a
+/// communication point (the deck's velocity) can carry a function past zero without
+/// a crossing inside a step; the margin keeps round-off from firing an event (a
+/// leg that touched down with no damping starts at zero force).
+pub fn overdue_margin(event: GaitEvent, k: &Constants) -> f64 {
+    match event {
+        GaitEvent::Liftoff(_) => 1e-9 * k.m * k.g,
+        GaitEvent::Touchdown(_) | GaitEvent::Apex(_) => 1e-12,
+        GaitEvent::Fall(_) => 0.0,
     }
 }
 

@@ -18,7 +18,7 @@ use differential_equations::tableau::ButcherTableau;
 
 use crate::deck::Deck;
 use crate::dynamics::{rhs, Constants, StateVec, N};
-use crate::gait::{apply_event, armed_events, event_value, Control, Fall, GaitEvent, Phase, MAX_EVENTS};
+use crate::gait::{apply_event, armed_events, event_value, overdue_margin, Control, Fall, GaitEvent, Phase, MAX_EVENTS};
 
 
 /// Everything that determines the walker's future: plain data, `Copy`.
@@ -67,6 +67,9 @@ impl std::fmt::Display for IntegrationError {
                 "the walker fell at t = {t:.6} s: the {leg:?} leg was compressed below {} of its rest length",
                 crate::gait::COLLAPSE_FRACTION
             ),
+            IntegrationError::Fell { t, fall: Fall::LostFooting } => {
+                write!(f, "the walker lost its footing at t = {t:.6} s: its feet touched down and lifted off again and again")
+            }
             IntegrationError::Solver { t, message } => write!(f, "integration failed at t = {t:.6} s: {message}"),
         }
     }
@@ -305,13 +308,21 @@ pub fn advance(
     let tab = tableau();
     let mut g_prev = [0.0; MAX_EVENTS];
     let mut g_new = [0.0; MAX_EVENTS];
+    let mut burst = Burst { t: f64::NEG_INFINITY, count: 0 };
     while core.t < t_end {
         let (events, n) = armed_events(&core.phase);
         let events = &events[..n];
         let support = core.phase.support;
         let f = |t: f64, y: &StateVec, dy: &mut StateVec| rhs(k, t, y, &support, deck, dy);
-        let mut stepper = Stepper::new(f, tab, settings, core.t, core.y);
         event_values(events, k, core.t, &core.y, &core.phase, &core.control, deck, &mut g_prev);
+        // An armed event already past its threshold (the inputs jumped) fires now.
+        if let Some(i) = (0..n).find(|&i| g_prev[i] < -overdue_margin(events[i], k)) {
+            match fire(&mut burst, core, k, deck, events[i], observer)? {
+                Some(stop) => return Ok(stop),
+                None => continue,
+            }
+        }
+        let mut stepper = Stepper::new(f, tab, settings, core.t, core.y);
         let mut rejects = 0;
         loop {
             let t0 = stepper.t;
@@ -369,22 +380,52 @@ pub fn advance(
                 Some((te, i)) => {
                     core.y = stepper.at(te);
                     core.t = te;
-                    let event = events[i];
-                    if let GaitEvent::Fall(fall) = event {
-                        return Err(IntegrationError::Fell { t: te, fall });
+                    match fire(&mut burst, core, k, deck, events[i], observer)? {
+                        Some(stop) => return Ok(stop),
+                        None => break,
                     }
-                    core.liftoff_loss +=
-                        apply_event(event, k, te, &mut core.y, &mut core.phase, &core.control, deck);
-                    if observer.event(core, event) == Flow::Stop {
-                        return Ok(Reached::Stopped(event));
-                    }
-                    break;
                 }
             }
         }
     }
     Ok(Reached::End)
 }
+/// Counts events that follow each other within [`Burst::WINDOW`]: a walker whose
+/// feet touch down and lift off again and again at once has lost its footing.
+struct Burst {
+    t: f64,
+    count: u32,
+}
+
+impl Burst {
+    const WINDOW: f64 = 1e-4;
+    const MAX: u32 = 12;
+    fn chatters(&mut self, t: f64) -> bool {
+        self.count = if t - self.t < Self::WINDOW { self.count + 1 } else { 0 };
+        self.t = t;
+        self.count > Self::MAX
+    }
+}
+
+/// Applies an event at core's instant and tells the observer; `Some` if it stops.
+fn fire(
+    burst: &mut Burst,
+    core: &mut Core,
+    k: &Constants,
+    deck: &Deck,
+    event: GaitEvent,
+    observer: &mut dyn Observer,
+) -> Result<Option<Reached>, IntegrationError> {
+    if let GaitEvent::Fall(fall) = event {
+        return Err(IntegrationError::Fell { t: core.t, fall });
+    }
+    if burst.chatters(core.t) {
+        return Err(IntegrationError::Fell { t: core.t, fall: Fall::LostFooting });
+    }
+    core.liftoff_loss += apply_event(event, k, core.t, &mut core.y, &mut core.phase, &core.control, deck);
+    Ok((observer.event(core, event) == Flow::Stop).then_some(Reached::Stopped(event)))
+}
+
 /// Root of a function that falls from g0 > 0 at t0 to g1 ≤ 0 at t1: the Illinois
 /// variant of regula falsi (superlinear, bracketing), to a time tolerance near
 /// rounding.

@@ -8,6 +8,8 @@ pub mod deck;
 pub mod dynamics;
 pub mod gait;
 pub mod integrate;
+pub mod measured;
+pub mod metrics;
 pub mod orbit;
 pub mod params;
 pub mod walker;

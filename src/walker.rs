@@ -252,8 +252,9 @@ pub struct WalkerState {
     pub on_structure: bool,
     /// Where the walking line lies (walker frame lateral coordinate), m.
     pub path_y: f64,
-    /// The last deck input, for outputs.
+    /// The last deck input, held since `held_since` (for outputs and the next step).
     pub deck: DeckInput,
+    pub held_since: f64,
     /// The most recent apex passed (the start counts as one).
     pub last_apex: ApexRecord,
 }
@@ -344,6 +345,7 @@ impl Walker {
             on_structure: false,
             path_y,
             deck: DeckInput::default(),
+            held_since: 0.0,
             last_apex: ApexRecord::measure(placement.t_start, &y, stance, &k, &Deck::STILL, path_y),
         };
         let mut walker = Self {
@@ -466,8 +468,18 @@ impl Walker {
             // Step onto the deck where it is now.
             self.state.core.y[ix::R + 2] += input.displacement.z;
             self.state.on_structure = true;
+            self.state.deck = *input;
+            self.state.held_since = self.state.time;
         }
         let deck = self.walker_deck(input, self.state.time);
+        // A deck displacement that jumps from where the last step's hold left it moves
+        // the loaded feet at once: that is work of the deck on the walker too.
+        let held = self.walker_deck(&self.state.deck, self.state.held_since);
+        let core = &mut self.state.core;
+        let jump = dynamics::mechanical_energy(&self.k, core.t, &core.y, &core.phase.support, &deck)
+            - dynamics::mechanical_energy(&self.k, core.t, &core.y, &core.phase.support, &held);
+        core.y[ix::DECK_WORK] += jump;
+        self.state.held_since = self.state.time;
         let mut watch = Watch {
             gait: &self.gait,
             k: &self.k,
@@ -490,7 +502,7 @@ impl Walker {
     /// The outputs at the current instant.
     pub fn outputs(&self) -> Outputs {
         let s = &self.state;
-        let deck = self.walker_deck(&s.deck, s.core.t);
+        let deck = self.walker_deck(&s.deck, s.held_since);
         self.outputs_of(s.time, &s.core.y, &s.core.phase, &s.core.control, &deck, &s.deck, s.on_structure, s.steps, s.core.liftoff_loss)
     }
 
