@@ -12,6 +12,7 @@ pub mod measured;
 pub mod metrics;
 pub mod orbit;
 pub mod params;
+pub mod report;
 pub mod walker;
 
 pub use deck::Deck;

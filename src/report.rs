@@ -1,0 +1,162 @@
+//! Results on disk: the outputs as CSV columns (named as the FMU's variables) and a
+//! PNG of the ground reaction forces in body weights, as the source paper plots them.
+
+use std::io::Write;
+use std::path::Path;
+
+use plotters::prelude::*;
+
+use crate::walker::Outputs;
+
+/// Output columns, named as the FMU variables (fmu.md), with their values.
+pub fn columns(o: &Outputs) -> [(&'static str, f64); 37] {
+    let b = |x: bool| if x { 1.0 } else { 0.0 };
+    [
+        ("time", o.time),
+        ("Fx", o.grf.x),
+        ("Fy", o.grf.y),
+        ("Fz", o.grf.z),
+        ("Fx_bw", o.grf_bw.x),
+        ("Fy_bw", o.grf_bw.y),
+        ("Fz_bw", o.grf_bw.z),
+        ("Fx_left", o.left.grf.x),
+        ("Fy_left", o.left.grf.y),
+        ("Fz_left", o.left.grf.z),
+        ("Fx_right", o.right.grf.x),
+        ("Fy_right", o.right.grf.y),
+        ("Fz_right", o.right.grf.z),
+        ("px_left", o.left.contact_point.x),
+        ("py_left", o.left.contact_point.y),
+        ("px_right", o.right.contact_point.x),
+        ("py_right", o.right.contact_point.y),
+        ("contact_left", b(o.left.contact)),
+        ("contact_right", b(o.right.contact)),
+        ("com_x", o.com.x),
+        ("com_y", o.com.y),
+        ("com_z", o.com.z),
+        ("com_vx", o.com_velocity.x),
+        ("com_vy", o.com_velocity.y),
+        ("com_vz", o.com_velocity.z),
+        ("theta_left", o.left.theta),
+        ("phi_left", o.left.phi),
+        ("l_left", o.left.length),
+        ("theta_right", o.right.theta),
+        ("phi_right", o.right.phi),
+        ("l_right", o.right.length),
+        ("step_count", o.step_count as f64),
+        ("energy", o.energy),
+        ("damper_loss", o.balance.damper_loss),
+        ("push_work", o.balance.push_work),
+        ("deck_work", o.balance.deck_work),
+        ("liftoff_loss", o.balance.liftoff_loss),
+    ]
+}
+
+/// Writes the outputs as CSV with a header row; full precision (round-trip f64).
+pub fn write_csv(path: &Path, rows: &[Outputs]) -> std::io::Result<()> {
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir)?;
+    }
+    let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
+    let header: Vec<&str> = columns(&Outputs::default()).iter().map(|(n, _)| *n).collect();
+    writeln!(out, "{}", header.join(","))?;
+    for row in rows {
+        let values: Vec<String> = columns(row).iter().map(|(_, v)| format!("{v:?}")).collect();
+        writeln!(out, "{}", values.join(","))?;
+    }
+    out.flush()
+}
+
+/// Reads a CSV written by [`write_csv`]: the header and the rows of numbers.
+pub fn read_csv(path: &Path) -> std::io::Result<(Vec<String>, Vec<Vec<f64>>)> {
+    let text = std::fs::read_to_string(path)?;
+    let mut lines = text.lines();
+    let header = lines.next().unwrap_or_default().split(',').map(str::to_owned).collect();
+    let bad = |e: std::num::ParseFloatError| std::io::Error::new(std::io::ErrorKind::InvalidData, e);
+    let rows = lines
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| l.split(',').map(|v| v.parse::<f64>().map_err(bad)).collect())
+        .collect::<Result<_, _>>()?;
+    Ok((header, rows))
+}
+
+fn register_font() {
+    use std::sync::Once;
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        // The font ships inside the binary: no system fonts are needed.
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular());
+    });
+}
+
+type PlotError = Box<dyn std::error::Error>;
+
+/// Plots the three GRF components in body weights against time, left, right and
+/// total, one panel each (vertical, fore-aft, lateral).
+pub fn plot_forces(path: &Path, rows: &[Outputs], title: &str) -> Result<(), PlotError> {
+    register_font();
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir)?;
+    }
+    let weight = rows
+        .iter()
+        .find(|o| o.grf.z != 0.0)
+        .map(|o| o.grf.z / o.grf_bw.z)
+        .ok_or("no forces to plot: the walker never stepped on")?;
+    let root = BitMapBackend::new(path, (1200, 1100)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let (top, body) = root.split_vertically(50);
+    top.titled(title, ("sans-serif", 26))?;
+    let panels = body.split_evenly((3, 1));
+    let t0 = rows.first().map_or(0.0, |o| o.time);
+    let t1 = rows.last().map_or(1.0, |o| o.time);
+    let axes: [(&str, usize); 3] = [("vertical Fz (BW)", 2), ("fore-aft Fx (BW)", 0), ("lateral Fy (BW)", 1)];
+    for (panel, (label, axis)) in panels.iter().zip(axes) {
+        let series = |f: &dyn Fn(&Outputs) -> f64| rows.iter().map(|o| (o.time, f(o))).collect::<Vec<_>>();
+        let left = series(&|o| o.left.grf[axis] / weight);
+        let right = series(&|o| o.right.grf[axis] / weight);
+        let total = series(&|o| o.grf_bw[axis]);
+        let all = left.iter().chain(&right).chain(&total).map(|p| p.1);
+        let (lo, hi) = all.fold((f64::MAX, f64::MIN), |(a, b), y| (a.min(y), b.max(y)));
+        let pad = 0.08 * (hi - lo).max(1e-3);
+        let mut chart = ChartBuilder::on(panel)
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(70)
+            .build_cartesian_2d(t0..t1, (lo - pad)..(hi + pad))?;
+        chart
+            .configure_mesh()
+            .x_desc("time (s)")
+            .y_desc(label)
+            .label_style(("sans-serif", 16))
+            .axis_desc_style(("sans-serif", 18))
+            .draw()?;
+        let styles = [("left", BLUE, left), ("right", RED, right), ("total", BLACK, total)];
+        for (name, color, points) in styles {
+            chart
+                .draw_series(LineSeries::new(points, color.stroke_width(2)))?
+                .label(name)
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(2)));
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 16))
+            .draw()?;
+    }
+    root.present()?;
+    Ok(())
+}
+
+/// The per-foot forces of uniformly sampled outputs, for [`crate::metrics`].
+pub fn force_series(rows: &[Outputs]) -> crate::metrics::ForceSeries {
+    use crate::metrics::{FootSeries, ForceSeries};
+    let foot = |f: &dyn Fn(&Outputs) -> &crate::walker::FootOutput| FootSeries {
+        force: rows.iter().map(|o| f(o).grf.into()).collect(),
+        contact: rows.iter().map(|o| f(o).contact).collect(),
+    };
+    let dt = if rows.len() > 1 { rows[1].time - rows[0].time } else { 0.0 };
+    ForceSeries { t0: rows.first().map_or(0.0, |o| o.time), dt, left: foot(&|o| &o.left), right: foot(&|o| &o.right) }
+}
