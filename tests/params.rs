@@ -1,0 +1,102 @@
+//! Every parameter is range-checked, and the error names it and its allowed range.
+
+use walker3d::params::{range_of, RANGES};
+use walker3d::{ParamError, Params, Placement, Tolerances, Walker, WalkerError};
+
+fn with(name: &str, value: f64) -> Params {
+    let mut p = Params::default();
+    match name {
+        "m" => p.m = value,
+        "k" => p.k = value,
+        "zeta" => p.zeta = value,
+        "l0" => p.l0 = value,
+        "R" => p.r_foot = value,
+        "alpha0" => p.alpha0 = value,
+        "f_step" => p.f_step = value,
+        "theta0" => p.theta0 = value,
+        "phi0" => p.phi0 = value,
+        "theta_dot0" => p.theta_dot0 = value,
+        "phi_dot0" => p.phi_dot0 = value,
+        "g" => p.g = value,
+        other => panic!("unknown parameter {other}"),
+    }
+    p
+}
+
+fn rejected(result: Result<Walker, WalkerError>, name: &str, value: f64) {
+    match result {
+        Err(WalkerError::Param(ParamError { name: bad, .. })) if bad == name => {
+            let message = result.err().unwrap().to_string();
+            assert!(message.contains(name) && message.contains("allowed range"), "{message}");
+        }
+        Err(other) => panic!("{name} = {value}: wrong error {other}"),
+        Ok(_) => panic!("{name} = {value} was accepted"),
+    }
+}
+
+#[test]
+fn every_invalid_parameter_is_rejected_by_name() {
+    assert_eq!(RANGES.len(), 12, "every real parameter has a range");
+    for (name, range) in RANGES {
+        let width = range.max - range.min;
+        for value in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, range.min - 0.01 * width, range.max + 0.01 * width] {
+            let params = with(name, value);
+            assert_eq!(params.validate().unwrap_err().name, *name);
+            rejected(Walker::new(params), name, value);
+        }
+    }
+    // Open bounds exclude the bound itself: an impact angle of 0 or π/2.
+    for value in [0.0, std::f64::consts::FRAC_PI_2] {
+        rejected(Walker::new(with("alpha0", value)), "alpha0", value);
+    }
+    // The foot must fit under the leg.
+    rejected(Walker::new(Params { r_foot: 0.7, l0: 0.8, ..Params::default() }), "R", 0.7);
+}
+
+#[test]
+fn placement_and_tolerances_are_range_checked() {
+    let p = Params::default();
+    let bad_placements = [
+        ("x0", Placement { x0: f64::NAN, ..Placement::default() }),
+        ("y0", Placement { y0: f64::INFINITY, ..Placement::default() }),
+        ("heading", Placement { heading: f64::NAN, ..Placement::default() }),
+        ("t_start", Placement { t_start: -1.0, ..Placement::default() }),
+    ];
+    for (name, placement) in bad_placements {
+        let result = Walker::with(p, placement, Tolerances::default());
+        assert!(matches!(&result, Err(WalkerError::Param(e)) if e.name == name), "{name}: {:?}", result.err());
+    }
+    let bad = Tolerances { rtol: 0.5, ..Tolerances::default() };
+    assert!(matches!(Walker::with(p, Placement::default(), bad), Err(WalkerError::Param(e)) if e.name == "rtol"));
+}
+
+#[test]
+fn values_inside_the_ranges_are_accepted() {
+    for (name, range) in RANGES {
+        // At a closed bound, or just inside an open one, validation passes.
+        for value in [range.min, range.max] {
+            let inside = if value == range.min { range.min_open } else { range.max_open };
+            let v = if inside { value - (value - 0.5 * (range.min + range.max)) * 1e-6 } else { value };
+            let mut p = with(name, v);
+            p.r_foot = p.r_foot.min(0.75 * p.l0); // the foot must fit under the shortest leg
+            assert!(p.validate().is_ok(), "{name} = {v} is allowed");
+        }
+    }
+    assert!(range_of("m").is_some() && range_of("nonsense").is_none());
+    // Zero damping with push-off is a walker too (the push-off solves to zero).
+    assert!(Walker::new(Params { zeta: 0.0, ..Params::default() }).is_ok());
+}
+
+#[test]
+fn bad_time_steps_and_deck_inputs_are_refused_and_leave_the_walker_as_it_was() {
+    let mut walker = Walker::new(Params::default()).unwrap();
+    walker.advance(0.1, &Default::default()).unwrap();
+    let before = walker.save();
+    for dt in [0.0, -1e-3, f64::NAN, f64::INFINITY] {
+        assert!(matches!(walker.advance(dt, &Default::default()), Err(WalkerError::Input(_))));
+    }
+    let mut deck = walker3d::DeckInput::default();
+    deck.velocity.z = f64::NAN;
+    assert!(matches!(walker.advance(1e-3, &deck), Err(WalkerError::Input(_))));
+    assert_eq!(walker.save(), before);
+}
