@@ -34,7 +34,12 @@ struct ModelRun {
 fn walk_model(params: Params) -> Result<ModelRun, Box<dyn Error>> {
     let mut walker = Walker::new(params)?;
     let speed = walker.gait().speed;
-    let mut series = ForceSeries { t0: f64::NAN, dt: DT, left: FootSeries::default(), right: FootSeries::default() };
+    let mut series = ForceSeries {
+        t0: f64::NAN,
+        dt: DT,
+        left: FootSeries::default(),
+        right: FootSeries::default(),
+    };
     walker.run(SETTLE + RECORD, DT, &mut |o| {
         if o.time < SETTLE - 0.5 * DT {
             return;
@@ -48,7 +53,12 @@ fn walk_model(params: Params) -> Result<ModelRun, Box<dyn Error>> {
         }
     })?;
     let metrics = GaitMetrics::compute(&series, params.weight())?;
-    Ok(ModelRun { params, speed, series, metrics })
+    Ok(ModelRun {
+        params,
+        speed,
+        series,
+        metrics,
+    })
 }
 
 type Curves = [Vec<(f64, f64)>; 3];
@@ -82,7 +92,10 @@ fn last_stance(metrics: &GaitMetrics, foot: Foot) -> Option<&StanceMetrics> {
 }
 
 fn plate_of(walk: &MeasuredWalk, s: &StanceMetrics) -> usize {
-    walk.stances.iter().find(|p| p.first == s.stance.first).map_or(0, |p| p.plate)
+    walk.stances
+        .iter()
+        .find(|p| p.first == s.stance.first)
+        .map_or(0, |p| p.plate)
 }
 
 fn draw_figure(
@@ -91,7 +104,8 @@ fn draw_figure(
     walk: &MeasuredWalk,
     measured: &GaitMetrics,
 ) -> Result<(), Box<dyn Error>> {
-    let model_stance = last_stance(&model.metrics, Foot::Left).ok_or("the model walk has no complete left stance")?;
+    let model_stance =
+        last_stance(&model.metrics, Foot::Left).ok_or("the model walk has no complete left stance")?;
     let model_curves = stance_curves(&model.series, &model_stance.stance, model.params.weight(), false);
     let main = measured
         .stances
@@ -103,7 +117,12 @@ fn draw_figure(
         .stances
         .iter()
         .filter(|s| s.stance.foot == Foot::Right)
-        .map(|s| (plate_of(walk, s), stance_curves(&walk.series, &s.stance, walk.body_weight, true)))
+        .map(|s| {
+            (
+                plate_of(walk, s),
+                stance_curves(&walk.series, &s.stance, walk.body_weight, true),
+            )
+        })
         .collect();
 
     let root = BitMapBackend::new(path, (1200, 1500)).into_drawing_area();
@@ -134,7 +153,10 @@ fn draw_figure(
     let specs = [
         ("vertical  F_z", -0.05..1.3),
         ("anterior-posterior  F_x  (+ forward)", -0.25..0.25),
-        ("medio-lateral  F_y  (+ to the walker's left; the left foot's medial side is −)", -0.1..0.08),
+        (
+            "medio-lateral  F_y  (+ to the walker's left; the left foot's medial side is −)",
+            -0.1..0.08,
+        ),
     ];
     let t_max = 0.72;
     let main_plate = plate_of(walk, main);
@@ -155,21 +177,40 @@ fn draw_figure(
             .light_line_style(RGBColor(235, 235, 235))
             .bold_line_style(RGBColor(205, 205, 205))
             .draw()?;
-        chart.draw_series(LineSeries::new(vec![(0.0, 0.0), (t_max, 0.0)], BLACK.stroke_width(1)))?;
+        chart.draw_series(LineSeries::new(
+            vec![(0.0, 0.0), (t_max, 0.0)],
+            BLACK.stroke_width(1),
+        ))?;
         for (i, (_, c)) in others.iter().enumerate() {
-            let s = chart.draw_series(DashedLineSeries::new(c[k].clone(), 8, 5, other_color.stroke_width(2)))?;
+            let s = chart.draw_series(DashedLineSeries::new(
+                c[k].clone(),
+                8,
+                5,
+                other_color.stroke_width(2),
+            ))?;
             if i == 0 {
                 let plates: Vec<String> = others.iter().map(|(p, _)| p.to_string()).collect();
-                s.label(format!("measured, right foot (plates {}), F_y mirrored", plates.join(", ")))
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 30, y)], other_color.stroke_width(2)));
+                s.label(format!(
+                    "measured, right foot (plates {}), F_y mirrored",
+                    plates.join(", ")
+                ))
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 30, y)], other_color.stroke_width(2))
+                });
             }
         }
         chart
-            .draw_series(LineSeries::new(measured_curves[k].clone(), meas_color.stroke_width(3)))?
+            .draw_series(LineSeries::new(
+                measured_curves[k].clone(),
+                meas_color.stroke_width(3),
+            ))?
             .label(format!("measured, left foot (plate {main_plate})"))
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 30, y)], meas_color.stroke_width(3)));
         chart
-            .draw_series(LineSeries::new(model_curves[k].clone(), model_color.stroke_width(3)))?
+            .draw_series(LineSeries::new(
+                model_curves[k].clone(),
+                model_color.stroke_width(3),
+            ))?
             .label("model, left foot")
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 30, y)], model_color.stroke_width(3)));
         // Legends where the curves are not: below the vertical force's plateau, above
@@ -219,10 +260,17 @@ fn metrics_row(label: &str, speed: &str, m: &GaitMetrics, spread: bool) -> Strin
         per_stance(m, |s| s.braking, 3, spread),
         per_stance(m, |s| s.propulsion, 3, spread),
         per_stance(m, |s| s.lateral_peak, 3, spread),
-        format!("{:.3} / {:.3} / {:.3}", m.dlf_vertical[0], m.dlf_vertical[1], m.dlf_vertical[2]),
+        format!(
+            "{:.3} / {:.3} / {:.3}",
+            m.dlf_vertical[0], m.dlf_vertical[1], m.dlf_vertical[2]
+        ),
         format!("{:.3}", m.dlf_lateral[0]),
         format!("{:.3}", m.dlf_longitudinal[0]),
-        if m.lateral_alternates { "yes".into() } else { "no".into() },
+        if m.lateral_alternates {
+            "yes".into()
+        } else {
+            "no".into()
+        },
     ];
     format!("| {} |", cells.join(" | "))
 }
@@ -241,12 +289,21 @@ fn main() -> Result<(), Box<dyn Error>> {
     let defaults = Params::default();
     let mut runs: Vec<(f64, Result<ModelRun, String>)> = Vec::new();
     for f in [1.6, 1.8, 2.0, 2.2] {
-        let params = Params { f_step: f, ..defaults };
+        let params = Params {
+            f_step: f,
+            ..defaults
+        };
         runs.push((f, walk_model(params).map_err(|e| e.to_string())));
     }
     let default_run = runs
         .iter()
-        .find_map(|(f, r)| if *f == defaults.f_step { r.as_ref().ok() } else { None })
+        .find_map(|(f, r)| {
+            if *f == defaults.f_step {
+                r.as_ref().ok()
+            } else {
+                None
+            }
+        })
         .ok_or("the default pedestrian does not walk")?;
 
     let figure = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/figures/measured_vs_model.png");
@@ -283,11 +340,22 @@ fn main() -> Result<(), Box<dyn Error>> {
             format!("model, f_step {f:.1} Hz")
         };
         match run {
-            Ok(r) => println!("{}", metrics_row(&label, &format!("{:.3}", r.speed), &r.metrics, false)),
+            Ok(r) => println!(
+                "{}",
+                metrics_row(&label, &format!("{:.3}", r.speed), &r.metrics, false)
+            ),
             Err(e) => println!("| {label} | no gait: {e} |{}", " |".repeat(13)),
         }
     }
-    println!("{}", metrics_row("measured, BMClab walk1 (computed here)", "≈1.19 ¹", &measured, true));
+    println!(
+        "{}",
+        metrics_row(
+            "measured, BMClab walk1 (computed here)",
+            "≈1.19 ¹",
+            &measured,
+            true
+        )
+    );
     println!(
         "| measured, BMClab walk1 (data README) | ≈1.82 | ≈1.19 | 0.64 | ≈17 | 1.06…1.13 (both peaks) | | \
          0.81…0.84 | −0.15…−0.17 | +0.19…+0.21 | 0.04…0.08 | | | | |"

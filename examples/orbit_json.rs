@@ -35,7 +35,8 @@ fn main() {
     );
     out += &format!(
         "  \"tolerances\": {{\"rtol\": {}, \"atol\": {}}},\n",
-        num(tol.rtol), num(tol.atol)
+        num(tol.rtol),
+        num(tol.atol)
     );
     out += &format!(
         "  \"apex\": {{\"d\": {}, \"w\": {}}},\n",
@@ -44,7 +45,9 @@ fn main() {
     );
     out += &format!(
         "  \"control\": {{\"alpha\": {}, \"step_offset\": {}, \"push_rate\": {}}},\n",
-        num(orbit.control.alpha), num(orbit.control.step_offset), num(orbit.control.push_rate)
+        num(orbit.control.alpha),
+        num(orbit.control.step_offset),
+        num(orbit.control.push_rate)
     );
     out += &format!(
         "  \"half_cycle\": {{\"period\": {}, \"double_support\": {}, \"foot_step\": {}}},\n",
@@ -54,8 +57,9 @@ fn main() {
     );
     match &gait.feedback {
         Some(f) => {
-            let rows: Vec<String> =
-                (0..f.gain.nrows()).map(|i| list((0..f.gain.ncols()).map(|j| f.gain[(i, j)]))).collect();
+            let rows: Vec<String> = (0..f.gain.nrows())
+                .map(|i| list((0..f.gain.ncols()).map(|j| f.gain[(i, j)])))
+                .collect();
             out += &format!(
                 "  \"feedback\": {{\"gain\": [{}], \"s_star\": {}, \"u_star\": {}, \"active\": [{}], \"spectral_radius\": {}}},\n",
                 rows.join(", "),
@@ -74,7 +78,11 @@ fn main() {
         num(start.core.t),
         list(start.core.y),
         num(start.path_y),
-        list([start.core.control.alpha, start.core.control.step_offset, start.core.control.push_rate])
+        list([
+            start.core.control.alpha,
+            start.core.control.step_offset,
+            start.core.control.push_rate
+        ])
     );
 
     // Reference walk: free running, sampled every 1 ms, every 10th sample kept.
@@ -96,7 +104,10 @@ fn main() {
         }
     })
     .expect("the default walker walks 10 s");
-    out += &format!("  \"reference\": {{\"sample_dt\": 0.001, \"every\": 10, \"samples\": [\n{}\n  ]}}\n", rows.join(",\n"));
+    out += &format!(
+        "  \"reference\": {{\"sample_dt\": 0.001, \"every\": 10, \"samples\": [\n{}\n  ]}}\n",
+        rows.join(",\n")
+    );
     out += "}";
     println!("{out}");
 }

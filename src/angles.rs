@@ -10,11 +10,15 @@ use nalgebra::Vector3;
 
 /// (θ, φ) of a leg vector d = r − C in the walker's frame.
 pub fn leg_angles(d: &Vector3<f64>) -> (f64, f64) {
-    let horizontal = d.x.hypot(d.y);
+    let horizontal = (d.x * d.x + d.y * d.y).sqrt();
     if horizontal == 0.0 {
         return (0.0, 0.0);
     }
-    let phi = if d.x == 0.0 { std::f64::consts::FRAC_PI_2.copysign(d.y) } else { (d.y / d.x).atan() };
+    let phi = if d.x == 0.0 {
+        std::f64::consts::FRAC_PI_2.copysign(d.y)
+    } else {
+        (d.y / d.x).atan()
+    };
     let theta = horizontal.atan2(d.z);
     (if d.x < 0.0 { -theta } else { theta }, phi)
 }
@@ -34,13 +38,23 @@ pub fn leg_angle_rates(d: &Vector3<f64>, d_dot: &Vector3<f64>) -> (f64, f64) {
 
 /// The leg vector and its rate from the paper's coordinates: length l, angles θ, φ,
 /// their rates, and the length rate l̇.
-pub fn leg_from_angles(l: f64, theta: f64, phi: f64, l_dot: f64, theta_dot: f64, phi_dot: f64) -> (Vector3<f64>, Vector3<f64>) {
+pub fn leg_from_angles(
+    l: f64,
+    theta: f64,
+    phi: f64,
+    l_dot: f64,
+    theta_dot: f64,
+    phi_dot: f64,
+) -> (Vector3<f64>, Vector3<f64>) {
     let (st, ct) = theta.sin_cos();
     let (sp, cp) = phi.sin_cos();
     let u = Vector3::new(st * cp, st * sp, ct);
     let e_theta = Vector3::new(ct * cp, ct * sp, -st);
     let e_phi = Vector3::new(-sp, cp, 0.0);
-    (u * l, u * l_dot + e_theta * (l * theta_dot) + e_phi * (l * st * phi_dot))
+    (
+        u * l,
+        u * l_dot + e_theta * (l * theta_dot) + e_phi * (l * st * phi_dot),
+    )
 }
 
 #[cfg(test)]

@@ -46,7 +46,11 @@ fn control_vector(c: &Control) -> [f64; CONTROLS] {
 }
 
 fn control_from(u: &[f64; CONTROLS]) -> Control {
-    Control { alpha: u[0], step_offset: u[1], push_rate: u[2] }
+    Control {
+        alpha: u[0],
+        step_offset: u[1],
+        push_rate: u[2],
+    }
 }
 
 /// One half cycle of the feedback state: s at an apex on the right leg → s' mirrored.
@@ -75,7 +79,14 @@ impl Feedback {
         settings: &Settings,
     ) -> Result<Self, GaitError> {
         let a0 = orbit.apex.to_array();
-        let s_star = [a0[0], a0[1], a0[2], a0[3], a0[4], -0.5 * orbit.half_cycle.foot_step.y];
+        let s_star = [
+            a0[0],
+            a0[1],
+            a0[2],
+            a0[3],
+            a0[4],
+            -0.5 * orbit.half_cycle.foot_step.y,
+        ];
         let u_star = control_vector(&orbit.control);
         let active = [true, true, push_enabled];
         let planar = orbit.apex.d.y == 0.0 && orbit.apex.w.y == 0.0;
@@ -123,7 +134,10 @@ impl Feedback {
         // Scaled coordinates: s = S s̃, u = U ũ; unit weights on s̃ and ũ.
         let s_scale = DMatrix::from_diagonal(&DVector::from_row_slice(&STATE_SCALE));
         let u_scale = DMatrix::from_diagonal(&DVector::from_row_slice(&CONTROL_SCALE));
-        let s_inv = DMatrix::from_diagonal(&DVector::from_iterator(STATE, STATE_SCALE.iter().map(|x| 1.0 / x)));
+        let s_inv = DMatrix::from_diagonal(&DVector::from_iterator(
+            STATE,
+            STATE_SCALE.iter().map(|x| 1.0 / x),
+        ));
         let a_t = &s_inv * &a * &s_scale;
         let b_t = &s_inv * &b * &u_scale;
         let gain_t = lqr_gain(&a_t, &b_t).ok_or_else(|| {

@@ -15,7 +15,11 @@ pub struct Deck {
 
 impl Deck {
     /// A deck that does not move, at height 0.
-    pub const STILL: Deck = Deck { z_ref: 0.0, t_ref: 0.0, velocity: Vector3::new(0.0, 0.0, 0.0) };
+    pub const STILL: Deck = Deck {
+        z_ref: 0.0,
+        t_ref: 0.0,
+        velocity: Vector3::new(0.0, 0.0, 0.0),
+    };
 
     pub fn height(&self, t: f64) -> f64 {
         self.z_ref + self.velocity.z * (t - self.t_ref)

@@ -85,7 +85,15 @@ pub struct Constants {
 impl Constants {
     pub fn new(p: &Params) -> Self {
         let omega0 = (p.g / p.l0).sqrt();
-        Self { m: p.m, k: p.k, c: p.damping(), l0: p.l0, r_foot: p.r_foot, g: p.g, omega0 }
+        Self {
+            m: p.m,
+            k: p.k,
+            c: p.damping(),
+            l0: p.l0,
+            r_foot: p.r_foot,
+            g: p.g,
+            omega0,
+        }
     }
 }
 
@@ -139,14 +147,7 @@ pub struct LegState {
 /// ḋ = (w + (R/l) w_z u) / (1 + R u_z / l), w = v − v_deck; Ċ = v_deck + (w − ḋ);
 /// G = F (r − P) / (l + R u_z).
 #[inline]
-pub fn leg_state(
-    k: &Constants,
-    y: &StateVec,
-    leg: Leg,
-    t: f64,
-    support: &Support,
-    deck: &Deck,
-) -> LegState {
+pub fn leg_state(k: &Constants, y: &StateVec, leg: Leg, t: f64, support: &Support, deck: &Deck) -> LegState {
     let r = com(y);
     let c_h = foot(y, leg);
     let c = Vector3::new(c_h.x, c_h.y, deck.height(t) + k.r_foot);
@@ -205,14 +206,20 @@ pub fn rhs(k: &Constants, t: f64, y: &StateVec, support: &Support, deck: &Deck, 
     dy[ix::DECK_WORK] = total.dot(&deck.velocity);
 }
 
+/// Length of a leg in contact, m (the kinematics without the rates).
+pub fn leg_length(k: &Constants, y: &StateVec, leg: Leg, t: f64, deck: &Deck) -> f64 {
+    let c = foot(y, leg);
+    let r = com(y);
+    Vector3::new(r.x - c.x, r.y - c.y, r.z - deck.height(t) - k.r_foot).norm()
+}
+
 /// Mechanical energy ½ m |v|² + m g r_z + Σ ½ k (l − L)² over the legs in contact, J.
 pub fn mechanical_energy(k: &Constants, t: f64, y: &StateVec, support: &Support, deck: &Deck) -> f64 {
     let v = com_velocity(y);
     let mut e = 0.5 * k.m * v.norm_squared() + k.m * k.g * y[ix::R + 2];
     for leg in Leg::BOTH {
         if support.contact[leg.index()] {
-            let s = leg_state(k, y, leg, t, support, deck);
-            let stretch = s.length - s.rest_length;
+            let stretch = leg_length(k, y, leg, t, deck) - support.rest_length(leg, t, k.l0);
             e += 0.5 * k.k * stretch * stretch;
         }
     }

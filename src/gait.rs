@@ -5,7 +5,9 @@
 use nalgebra::Vector2;
 
 use crate::deck::Deck;
-use crate::dynamics::{com, com_velocity, ix, leg_state, set_foot, Constants, Leg, StateVec, Support};
+use crate::dynamics::{
+    com, com_velocity, ix, leg_state, set_foot, Constants, Leg, LegState, StateVec, Support,
+};
 
 /// What the per-step controller sets for the coming half cycle. On the periodic
 /// orbit these are the orbit's own values; feedback only moves them off it.
@@ -131,12 +133,40 @@ pub fn event_value(
             leg_state(k, y, leg, t, &phase.support, deck).length - COLLAPSE_FRACTION * k.l0
         }
         GaitEvent::Fall(Fall::ComBelowFeet) => y[ix::R + 2] - (deck.height(t) + k.r_foot),
-        GaitEvent::Touchdown(_) => {
-            y[ix::R + 2] - k.l0 * control.alpha.cos() - (deck.height(t) + k.r_foot)
-        }
+        GaitEvent::Touchdown(_) => y[ix::R + 2] - k.l0 * control.alpha.cos() - (deck.height(t) + k.r_foot),
         GaitEvent::Apex(_) => y[ix::V + 2] - deck.velocity.z,
         // Not a crossing: found by counting events (integrate::Burst).
         GaitEvent::Fall(Fall::LostFooting) => 1.0,
+    }
+}
+
+/// Every armed event's function at one instant, each contact leg's kinematics
+/// computed once (its liftoff and collapse functions share them).
+#[allow(clippy::too_many_arguments)]
+pub fn event_values(
+    events: &[GaitEvent],
+    k: &Constants,
+    t: f64,
+    y: &StateVec,
+    phase: &Phase,
+    control: &Control,
+    deck: &Deck,
+    out: &mut [f64; MAX_EVENTS],
+) {
+    let mut legs: [Option<LegState>; 2] = [None, None];
+    for (value, &event) in out.iter_mut().zip(events) {
+        *value = match event {
+            GaitEvent::Liftoff(leg) | GaitEvent::Fall(Fall::LegCollapsed(leg)) => {
+                let s =
+                    legs[leg.index()].get_or_insert_with(|| leg_state(k, y, leg, t, &phase.support, deck));
+                if matches!(event, GaitEvent::Liftoff(_)) {
+                    s.force
+                } else {
+                    s.length - COLLAPSE_FRACTION * k.l0
+                }
+            }
+            _ => event_value(event, k, t, y, phase, control, deck),
+        };
     }
 }
 
@@ -172,7 +202,11 @@ pub fn apply_event(
             let reach = k.l0 * control.alpha.sin();
             let lateral = touchdown_lateral_offset(k, v.y, leg, control);
             let psi = (lateral / reach).clamp(-1.0, 1.0).asin();
-            set_foot(y, leg, Vector2::new(r.x + reach * psi.cos(), r.y + reach * psi.sin()));
+            set_foot(
+                y,
+                leg,
+                Vector2::new(r.x + reach * psi.cos(), r.y + reach * psi.sin()),
+            );
             phase.support.contact[leg.index()] = true;
             phase.swing = None;
             if phase.support.contact[stance.index()] {

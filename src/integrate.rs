@@ -18,8 +18,10 @@ use differential_equations::tableau::ButcherTableau;
 
 use crate::deck::Deck;
 use crate::dynamics::{rhs, Constants, StateVec, N};
-use crate::gait::{apply_event, armed_events, event_value, overdue_margin, Control, Fall, GaitEvent, Phase, MAX_EVENTS};
-
+use crate::gait::{
+    apply_event, armed_events, event_value, event_values, overdue_margin, Control, Fall, GaitEvent, Phase,
+    MAX_EVENTS,
+};
 
 /// Everything that determines the walker's future: plain data, `Copy`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -59,18 +61,32 @@ pub enum IntegrationError {
 impl std::fmt::Display for IntegrationError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            IntegrationError::Fell { t, fall: Fall::ComBelowFeet } => {
-                write!(f, "the walker fell at t = {t:.6} s: its CoM sank to the height of the foot centres")
+            IntegrationError::Fell {
+                t,
+                fall: Fall::ComBelowFeet,
+            } => {
+                write!(
+                    f,
+                    "the walker fell at t = {t:.6} s: its CoM sank to the height of the foot centres"
+                )
             }
-            IntegrationError::Fell { t, fall: Fall::LegCollapsed(leg) } => write!(
+            IntegrationError::Fell {
+                t,
+                fall: Fall::LegCollapsed(leg),
+            } => write!(
                 f,
                 "the walker fell at t = {t:.6} s: the {leg:?} leg was compressed below {} of its rest length",
                 crate::gait::COLLAPSE_FRACTION
             ),
-            IntegrationError::Fell { t, fall: Fall::LostFooting } => {
+            IntegrationError::Fell {
+                t,
+                fall: Fall::LostFooting,
+            } => {
                 write!(f, "the walker lost its footing at t = {t:.6} s: its feet touched down and lifted off again and again")
             }
-            IntegrationError::Solver { t, message } => write!(f, "integration failed at t = {t:.6} s: {message}"),
+            IntegrationError::Solver { t, message } => {
+                write!(f, "integration failed at t = {t:.6} s: {message}")
+            }
         }
     }
 }
@@ -102,49 +118,119 @@ pub struct Settings {
     pub atol: f64,
 }
 
-fn event_values(
-    events: &[GaitEvent],
-    k: &Constants,
-    t: f64,
-    y: &StateVec,
-    phase: &Phase,
-    control: &Control,
-    deck: &Deck,
-    out: &mut [f64; MAX_EVENTS],
-) {
-    for (value, &event) in out.iter_mut().zip(events) {
-        *value = event_value(event, k, t, y, phase, control, deck);
-    }
-}
-
 /// Largest step the integrator may take, s (well below a stance phase).
 const H_MAX: f64 = 0.05;
 
-/// DOP853's coefficients: stages (c, a), weights (b), error estimators (er: 5th
-/// order; b − bh: 3rd order) and the dense-output rows d (Hairer's d4j..d7j).
+/// An embedded explicit Runge–Kutta pair with dense output: stages (c, a),
+/// weights (b), error estimators (err5; err3 for DOP853's second one) and the
+/// dense-output rows d (Hairer's d_ij).
 struct Tableau {
     c: [f64; 16],
     a: [[f64; 16]; 16],
-    b: [f64; 12],
-    err5: [f64; 12],
-    err3: [f64; 12],
+    b: [f64; 16],
+    err5: [f64; 16],
+    err3: [f64; 16],
     d: [[f64; 16]; 4],
+    /// Stages before the new solution (12 for DOP853, 6 for DOPRI5).
+    stages: usize,
+    /// Whether the error estimate uses f(t + h, y1) (DOPRI5) or not (DOP853).
+    error_uses_end: bool,
+    /// Extra stages computed for the dense output only (DOP853's 14–16).
+    extra: std::ops::Range<usize>,
+    dense_rows: usize,
+    /// Step-size control: exponent 1/(order), shrink and growth limits.
+    exponent: f64,
+    max_shrink: f64,
+    max_growth: f64,
 }
 
-fn tableau() -> &'static Tableau {
+impl Tableau {
+    /// Where f(t + h, y1) is kept among the stages.
+    fn end_stage(&self) -> usize {
+        self.stages
+    }
+}
+
+fn pad<const M: usize>(x: &[f64; M]) -> [f64; 16] {
+    let mut out = [0.0; 16];
+    out[..M].copy_from_slice(x);
+    out
+}
+
+/// DOP853: 8th order, 12 stages, 7th-order dense output with three extra stages.
+fn dop853() -> &'static Tableau {
     static TABLEAU: OnceLock<Tableau> = OnceLock::new();
     TABLEAU.get_or_init(|| {
         let t = ButcherTableau::<f64, 12, 16>::dop853();
-        let (bh, er, bi) = (t.bh.expect("DOP853 has bh"), t.er.expect("DOP853 has er"), t.bi.expect("DOP853 has bi"));
-        let mut err3 = [0.0; 12];
+        let (bh, er, bi) = (
+            t.bh.expect("DOP853 has bh"),
+            t.er.expect("DOP853 has er"),
+            t.bi.expect("DOP853 has bi"),
+        );
+        let mut err3 = [0.0; 16];
         for i in 0..12 {
             err3[i] = t.b[i] - bh[i];
         }
-        Tableau { c: t.c, a: t.a, b: t.b, err5: er, err3, d: [bi[4], bi[5], bi[6], bi[7]] }
+        Tableau {
+            c: t.c,
+            a: t.a,
+            b: pad(&t.b),
+            err5: pad(&er),
+            err3,
+            d: [bi[4], bi[5], bi[6], bi[7]],
+            stages: 12,
+            error_uses_end: false,
+            extra: 13..16,
+            dense_rows: 4,
+            exponent: 1.0 / 8.0,
+            max_shrink: 3.0,
+            max_growth: 6.0,
+        }
     })
 }
 
-/// One DOP853 integrator over a fixed right-hand side, from (t, y).
+/// DOPRI5: 5th order, 6 stages plus the first-same-as-last, 4th-order dense output.
+/// Cheaper where the communication step, not accuracy, limits the step.
+fn dopri5() -> &'static Tableau {
+    static TABLEAU: OnceLock<Tableau> = OnceLock::new();
+    TABLEAU.get_or_init(|| {
+        let t = ButcherTableau::<f64, 7, 7>::dopri5();
+        let (er, bi) = (t.er.expect("DOPRI5 has er"), t.bi.expect("DOPRI5 has bi"));
+        Tableau {
+            c: pad(&t.c),
+            a: std::array::from_fn(|i| if i < 7 { pad(&t.a[i]) } else { [0.0; 16] }),
+            b: pad(&t.b),
+            err5: pad(&er),
+            err3: [0.0; 16],
+            d: [pad(&bi[0]), [0.0; 16], [0.0; 16], [0.0; 16]],
+            stages: 6,
+            error_uses_end: true,
+            extra: 0..0,
+            dense_rows: 1,
+            exponent: 1.0 / 5.0,
+            max_shrink: 5.0,
+            max_growth: 10.0,
+        }
+    })
+}
+
+/// x += h Σ_j w_j k_j over the stages with a non-zero weight.
+#[inline(always)]
+fn axpy_stages(x: &mut StateVec, h: f64, weights: &[f64], k: &[StateVec; 16]) {
+    for (w, kj) in weights.iter().zip(k) {
+        if *w != 0.0 {
+            let hw = h * w;
+            for (xn, kn) in x.iter_mut().zip(kj) {
+                *xn += hw * kn;
+            }
+        }
+    }
+}
+
+/// A call shorter than this is integrated with DOPRI5, a longer one with DOP853, s.
+const SHORT_SPAN: f64 = 2.5e-3;
+
+/// One Runge–Kutta integrator over a fixed right-hand side, from (t, y).
 struct Stepper<'a, F: Fn(f64, &StateVec, &mut StateVec)> {
     f: F,
     tab: &'a Tableau,
@@ -184,79 +270,87 @@ impl<'a, F: Fn(f64, &StateVec, &mut StateVec)> Stepper<'a, F> {
 
     fn stage(&mut self, i: usize, h: f64) {
         let mut ys = self.y;
-        for j in 0..i {
-            let a = self.tab.a[i][j];
-            if a != 0.0 {
-                let ha = h * a;
-                for (v, kj) in ys.iter_mut().zip(&self.k[j]) {
-                    *v += ha * kj;
-                }
-            }
-        }
-        let mut out = [0.0; N];
-        (self.f)(self.t + self.tab.c[i] * h, &ys, &mut out);
-        self.k[i] = out;
+        axpy_stages(&mut ys, h, &self.tab.a[i][..i], &self.k);
+        let (t, f) = (self.t + self.tab.c[i] * h, &self.f);
+        f(t, &ys, &mut self.k[i]);
     }
 
     /// Tries a step of size h; returns whether it was accepted and the next step size.
     fn step(&mut self, h: f64) -> (bool, f64) {
         let tab = self.tab;
+        let (stages, end) = (tab.stages, tab.end_stage());
         self.k[0] = self.f0;
-        for i in 1..12 {
+        for i in 1..stages {
             self.stage(i, h);
         }
         let mut y1 = self.y;
+        axpy_stages(&mut y1, h, &tab.b[..stages], &self.k);
+        let mut f1 = [0.0; N];
+        if tab.error_uses_end {
+            (self.f)(self.t + h, &y1, &mut f1);
+            self.k[end] = f1;
+        }
+        let error_stages = stages + usize::from(tab.error_uses_end);
+        let mut e5 = [0.0; N];
+        axpy_stages(&mut e5, 1.0, &tab.err5[..error_stages], &self.k);
+        let mut e3 = [0.0; N];
+        if tab.dense_rows > 1 {
+            axpy_stages(&mut e3, 1.0, &tab.err3[..error_stages], &self.k);
+        }
         let (mut err5, mut err3) = (0.0, 0.0);
         for n in 0..N {
-            let (mut inc, mut e5, mut e3) = (0.0, 0.0, 0.0);
-            for i in 0..12 {
-                let k = self.k[i][n];
-                inc += tab.b[i] * k;
-                e5 += tab.err5[i] * k;
-                e3 += tab.err3[i] * k;
-            }
-            y1[n] += h * inc;
             let scale = self.atol + self.rtol * self.y[n].abs().max(y1[n].abs());
-            err5 += (e5 / scale).powi(2);
-            err3 += (e3 / scale).powi(2);
+            err5 += (e5[n] / scale).powi(2);
+            err3 += (e3[n] / scale).powi(2);
         }
+        // Hairer's norm (for DOPRI5, whose err3 is 0, the RMS of the 5th-order estimate).
         let mut deno = err5 + 0.01 * err3;
         if deno <= 0.0 {
             deno = 1.0;
         }
         let err = h.abs() * err5 * (1.0 / (deno * N as f64)).sqrt();
-        // Hairer's controller: safety 0.9, growth at most ×6, shrink at most ×1/3.
-        let fac = (err.powf(0.125) / 0.9).clamp(1.0 / 6.0, 3.0);
+        // Hairer's controller: safety 0.9, bounded growth and shrink.
+        let fac = (err.powf(tab.exponent) / 0.9).clamp(1.0 / tab.max_growth, tab.max_shrink);
         let h_next = (h / fac).min(H_MAX);
         if err > 1.0 || !err.is_finite() {
-            let h_next = if err.is_finite() { h / fac.max(1.0) } else { 0.25 * h };
+            let h_next = if err.is_finite() {
+                h / fac.max(1.0)
+            } else {
+                0.25 * h
+            };
             return (false, h_next);
         }
-        let mut f1 = [0.0; N];
-        (self.f)(self.t + h, &y1, &mut f1);
+        if !tab.error_uses_end {
+            (self.f)(self.t + h, &y1, &mut f1);
+            self.k[end] = f1;
+        }
         self.t_prev = self.t;
         self.y_prev = self.y;
         self.h_prev = h;
         self.t += h;
         self.y = y1;
-        self.k[12] = f1;
         self.f0 = f1;
         self.dense = None;
         (true, h_next)
     }
 
-    /// Coefficients of the last step's interpolant (three more stages, once).
+    /// Coefficients of the last step's interpolant (DOP853: three more stages, once).
     fn dense(&mut self) -> &[StateVec; 8] {
         if self.dense.is_none() {
-            // The extra stages are evaluated from the step's start.
-            let (t, y, h) = (self.t, self.y, self.h_prev);
-            self.t = self.t_prev;
-            self.y = self.y_prev;
-            for i in 13..16 {
-                self.stage(i, h);
+            let tab = self.tab;
+            let h = self.h_prev;
+            if !tab.extra.is_empty() {
+                // The extra stages are evaluated from the step's start.
+                let (t, y) = (self.t, self.y);
+                self.t = self.t_prev;
+                self.y = self.y_prev;
+                for i in tab.extra.clone() {
+                    self.stage(i, h);
+                }
+                self.t = t;
+                self.y = y;
             }
-            self.t = t;
-            self.y = y;
+            let end = tab.end_stage();
             let mut cont = [[0.0; N]; 8];
             for n in 0..N {
                 let diff = self.y[n] - self.y_prev[n];
@@ -264,12 +358,9 @@ impl<'a, F: Fn(f64, &StateVec, &mut StateVec)> Stepper<'a, F> {
                 cont[0][n] = self.y_prev[n];
                 cont[1][n] = diff;
                 cont[2][n] = bspl;
-                cont[3][n] = diff - h * self.k[12][n] - bspl;
-                for (row, d) in self.tab.d.iter().enumerate() {
-                    let mut sum = 0.0;
-                    for (j, dj) in d.iter().enumerate() {
-                        sum += dj * self.k[j][n];
-                    }
+                cont[3][n] = diff - h * self.k[end][n] - bspl;
+                for (row, d) in tab.d.iter().enumerate().take(tab.dense_rows) {
+                    let sum: f64 = d.iter().zip(&self.k).map(|(dj, kj)| dj * kj[n]).sum();
                     cont[4 + row][n] = h * sum;
                 }
             }
@@ -285,10 +376,15 @@ impl<'a, F: Fn(f64, &StateVec, &mut StateVec)> Stepper<'a, F> {
         }
         let s = (t - self.t_prev) / self.h_prev;
         let s1 = 1.0 - s;
+        let rows = self.tab.dense_rows;
         let c = self.dense();
         let mut out = [0.0; N];
         for n in 0..N {
-            let conpar = c[4][n] + s * (c[5][n] + s1 * (c[6][n] + s * c[7][n]));
+            let conpar = if rows == 1 {
+                c[4][n]
+            } else {
+                c[4][n] + s * (c[5][n] + s1 * (c[6][n] + s * c[7][n]))
+            };
             out[n] = c[0][n] + s * (c[1][n] + s1 * (c[2][n] + s * (c[3][n] + s1 * conpar)));
         }
         out
@@ -305,16 +401,27 @@ pub fn advance(
     settings: &Settings,
     observer: &mut dyn Observer,
 ) -> Result<Reached, IntegrationError> {
-    let tab = tableau();
     let mut g_prev = [0.0; MAX_EVENTS];
     let mut g_new = [0.0; MAX_EVENTS];
-    let mut burst = Burst { t: f64::NEG_INFINITY, count: 0 };
+    let mut burst = Burst {
+        t: f64::NEG_INFINITY,
+        count: 0,
+    };
     while core.t < t_end {
         let (events, n) = armed_events(&core.phase);
         let events = &events[..n];
         let support = core.phase.support;
         let f = |t: f64, y: &StateVec, dy: &mut StateVec| rhs(k, t, y, &support, deck, dy);
-        event_values(events, k, core.t, &core.y, &core.phase, &core.control, deck, &mut g_prev);
+        event_values(
+            events,
+            k,
+            core.t,
+            &core.y,
+            &core.phase,
+            &core.control,
+            deck,
+            &mut g_prev,
+        );
         // An armed event already past its threshold (the inputs jumped) fires now.
         if let Some(i) = (0..n).find(|&i| g_prev[i] < -overdue_margin(events[i], k)) {
             match fire(&mut burst, core, k, deck, events[i], observer)? {
@@ -322,6 +429,11 @@ pub fn advance(
                 None => continue,
             }
         }
+        let tab = if t_end - core.t <= SHORT_SPAN {
+            dopri5()
+        } else {
+            dop853()
+        };
         let mut stepper = Stepper::new(f, tab, settings, core.t, core.y);
         let mut rejects = 0;
         loop {
@@ -401,7 +513,11 @@ impl Burst {
     const WINDOW: f64 = 1e-4;
     const MAX: u32 = 12;
     fn chatters(&mut self, t: f64) -> bool {
-        self.count = if t - self.t < Self::WINDOW { self.count + 1 } else { 0 };
+        self.count = if t - self.t < Self::WINDOW {
+            self.count + 1
+        } else {
+            0
+        };
         self.t = t;
         self.count > Self::MAX
     }
@@ -420,9 +536,20 @@ fn fire(
         return Err(IntegrationError::Fell { t: core.t, fall });
     }
     if burst.chatters(core.t) {
-        return Err(IntegrationError::Fell { t: core.t, fall: Fall::LostFooting });
+        return Err(IntegrationError::Fell {
+            t: core.t,
+            fall: Fall::LostFooting,
+        });
     }
-    core.liftoff_loss += apply_event(event, k, core.t, &mut core.y, &mut core.phase, &core.control, deck);
+    core.liftoff_loss += apply_event(
+        event,
+        k,
+        core.t,
+        &mut core.y,
+        &mut core.phase,
+        &core.control,
+        deck,
+    );
     Ok((observer.event(core, event) == Flow::Stop).then_some(Reached::Stopped(event)))
 }
 
@@ -481,11 +608,17 @@ mod tests {
     #[test]
     fn dense_output_is_as_accurate_as_the_steps() {
         let omega = 250f64.sqrt();
-        for rtol in [1e-8, 1e-10, 1e-12] {
-            let settings = Settings { rtol, atol: rtol * 1e-2 };
+        for (tab, rtol) in [dop853(), dopri5()]
+            .into_iter()
+            .flat_map(|t| [(t, 1e-8), (t, 1e-10), (t, 1e-12)])
+        {
+            let settings = Settings {
+                rtol,
+                atol: rtol * 1e-2,
+            };
             let mut y0 = [0.0; N];
             y0[0] = 1.0;
-            let mut stepper = Stepper::new(oscillator, tableau(), &settings, 0.0, y0);
+            let mut stepper = Stepper::new(oscillator, tab, &settings, 0.0, y0);
             let (mut h, mut end_error, mut dense_error) = (1e-3, 0.0f64, 0.0f64);
             while stepper.t < 5.0 {
                 let t0 = stepper.t;
@@ -500,8 +633,14 @@ mod tests {
                     dense_error = dense_error.max((stepper.at(t)[0] - (omega * t).cos()).abs());
                 }
             }
-            assert!(end_error < 100.0 * rtol, "rtol {rtol}: global error {end_error:.2e}");
-            assert!(dense_error < 2.0 * end_error + 10.0 * rtol, "rtol {rtol}: dense {dense_error:.2e} vs {end_error:.2e}");
+            assert!(
+                end_error < 100.0 * rtol,
+                "rtol {rtol}: global error {end_error:.2e}"
+            );
+            assert!(
+                dense_error < 2.0 * end_error + 10.0 * rtol,
+                "rtol {rtol}: dense {dense_error:.2e} vs {end_error:.2e}"
+            );
         }
     }
 

@@ -141,8 +141,9 @@ impl ForceRecord {
             if let Some(rest) = line.strip_prefix('#') {
                 break rest.split_whitespace().collect();
             }
-            let (key, value) =
-                line.split_once('=').ok_or_else(|| format_err(format!("line {no}: expected key=value, found {line:?}")))?;
+            let (key, value) = line
+                .split_once('=')
+                .ok_or_else(|| format_err(format!("line {no}: expected key=value, found {line:?}")))?;
             let value = value.trim();
             let bad = || format_err(format!("line {no}: bad value {value:?} of {key}"));
             match key.trim() {
@@ -162,7 +163,10 @@ impl ForceRecord {
             return Err(format_err("the column line must begin with #Sample"));
         }
         let col = |name: String| {
-            columns.iter().position(|c| *c == name).ok_or_else(|| format_err(format!("no column {name}")))
+            columns
+                .iter()
+                .position(|c| *c == name)
+                .ok_or_else(|| format_err(format!("no column {name}")))
         };
         let mut index = Vec::with_capacity(n_plates);
         for p in 1..=n_plates {
@@ -195,9 +199,16 @@ impl ForceRecord {
                 )));
             }
             let value = |k: usize| {
-                fields[k].parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| {
-                    format_err(format!("line {no}: {:?} in column {} is not a number", fields[k], columns[k]))
-                })
+                fields[k]
+                    .parse::<f64>()
+                    .ok()
+                    .filter(|v| v.is_finite())
+                    .ok_or_else(|| {
+                        format_err(format!(
+                            "line {no}: {:?} in column {} is not a number",
+                            fields[k], columns[k]
+                        ))
+                    })
             };
             for (plate, ix) in plates.iter_mut().zip(&index) {
                 let [fx, fy, fz, x, z, mz] = ix.map(value);
@@ -208,9 +219,14 @@ impl ForceRecord {
             rows += 1;
         }
         if rows != n_samples {
-            return Err(format_err(format!("NumberOfSamples is {n_samples} but the file holds {rows} rows")));
+            return Err(format_err(format!(
+                "NumberOfSamples is {n_samples} but the file holds {rows} rows"
+            )));
         }
-        Ok(ForceRecord { sample_rate: rate, plates })
+        Ok(ForceRecord {
+            sample_rate: rate,
+            plates,
+        })
     }
 
     /// Number of samples.
@@ -240,7 +256,9 @@ impl ForceRecord {
         let min_len = (MIN_STANCE * self.sample_rate).ceil() as usize;
         let mut out = Vec::new();
         for &number in plates {
-            let plate = self.plate(number).ok_or_else(|| MeasuredError::Walk(format!("the record has no plate {number}")))?;
+            let plate = self
+                .plate(number)
+                .ok_or_else(|| MeasuredError::Walk(format!("the record has no plate {number}")))?;
             let on: Vec<bool> = plate.force.iter().map(|f| f[2] > CONTACT_THRESHOLD).collect();
             let mut i = 0;
             while i < n {
@@ -269,7 +287,9 @@ impl ForceRecord {
             }
         }
         if out.is_empty() {
-            return Err(MeasuredError::Walk(format!("nobody stepped on plates {plates:?}")));
+            return Err(MeasuredError::Walk(format!(
+                "nobody stepped on plates {plates:?}"
+            )));
         }
         out.sort_by_key(|s| s.first);
         // Alternate feet; the parity is voted by the lateral force's sign.
@@ -290,7 +310,10 @@ impl ForceRecord {
         }
         for w in out.windows(2) {
             if w[1].first <= w[0].last && w[1].plate == w[0].plate {
-                return Err(MeasuredError::Walk(format!("plate {} holds two feet at once", w[0].plate)));
+                return Err(MeasuredError::Walk(format!(
+                    "plate {} holds two feet at once",
+                    w[0].plate
+                )));
             }
         }
         Ok(out)
@@ -305,8 +328,16 @@ impl ForceRecord {
     pub fn walk(&self, plates: &[usize]) -> Result<MeasuredWalk, MeasuredError> {
         let stances = self.stances(plates)?;
         let n = self.len();
-        let empty = || FootSeries { force: vec![[0.0; 3]; n], contact: vec![false; n] };
-        let mut series = ForceSeries { t0: 0.0, dt: self.dt(), left: empty(), right: empty() };
+        let empty = || FootSeries {
+            force: vec![[0.0; 3]; n],
+            contact: vec![false; n],
+        };
+        let mut series = ForceSeries {
+            t0: 0.0,
+            dt: self.dt(),
+            left: empty(),
+            right: empty(),
+        };
         for s in &stances {
             let plate = self.plate(s.plate).expect("stances are on existing plates");
             let foot = match s.foot {
@@ -326,10 +357,16 @@ impl ForceRecord {
         }
         let window = analysis_window(&series)?;
         let on_plates: Vec<&Plate> = plates.iter().filter_map(|&p| self.plate(p)).collect();
-        let total: f64 =
-            (window.start..window.end).map(|i| on_plates.iter().map(|p| p.force[i][2]).sum::<f64>()).sum();
+        let total: f64 = (window.start..window.end)
+            .map(|i| on_plates.iter().map(|p| p.force[i][2]).sum::<f64>())
+            .sum();
         let body_weight = total / window.samples() as f64;
-        Ok(MeasuredWalk { series, body_weight, stances, window })
+        Ok(MeasuredWalk {
+            series,
+            body_weight,
+            stances,
+            window,
+        })
     }
 }
 
@@ -403,7 +440,9 @@ mod tests {
         let bad = |t: &str| matches!(ForceRecord::parse(t), Err(MeasuredError::Format(_)));
         assert!(bad("hello"));
         assert!(bad(&SAMPLE.replace("NumberOfSamples=3", "NumberOfSamples=4")));
-        assert!(bad(&SAMPLE.replace("NumberOfForcePlates=2", "NumberOfForcePlates=3")));
+        assert!(bad(
+            &SAMPLE.replace("NumberOfForcePlates=2", "NumberOfForcePlates=3")
+        ));
         assert!(bad(&SAMPLE.replace("\t800.00", "\tabc")));
         assert!(bad(&SAMPLE.replace("\t-30.00", "")));
         assert!(bad(&SAMPLE.replace("SampleRate=100.000000\n", "")));
@@ -426,21 +465,60 @@ mod tests {
         let walk = record.walk(&WALK1_PLATES).unwrap();
         // Feet: plates 6, 5, 3, 4 in that order, alternate feet, 6 and 3 the right.
         let order: Vec<(usize, Foot)> = walk.stances.iter().map(|s| (s.plate, s.foot)).collect();
-        assert_eq!(order, vec![(6, Foot::Right), (5, Foot::Left), (3, Foot::Right), (4, Foot::Left)]);
+        assert_eq!(
+            order,
+            vec![
+                (6, Foot::Right),
+                (5, Foot::Left),
+                (3, Foot::Right),
+                (4, Foot::Left)
+            ]
+        );
         // The left foot's centre of pressure is left of its neighbours' mean.
         let cy: Vec<f64> = walk.stances.iter().map(|s| s.cop_y).collect();
-        assert!(cy[1] > 0.5 * (cy[0] + cy[2]) && cy[2] < 0.5 * (cy[1] + cy[3]), "{cy:?}");
-        assert!((walk.body_weight - 750.0).abs() < 5.0, "body weight {}", walk.body_weight);
+        assert!(
+            cy[1] > 0.5 * (cy[0] + cy[2]) && cy[2] < 0.5 * (cy[1] + cy[3]),
+            "{cy:?}"
+        );
+        assert!(
+            (walk.body_weight - 750.0).abs() < 5.0,
+            "body weight {}",
+            walk.body_weight
+        );
 
         let m = walk.metrics().unwrap();
-        let complete: Vec<usize> = m.stances.iter().map(|s| walk.stances.iter().find(|p| p.first == s.stance.first).unwrap().plate).collect();
-        assert_eq!(complete, vec![6, 5, 3], "plate 4's stance is cut off by the end of the record");
+        let complete: Vec<usize> = m
+            .stances
+            .iter()
+            .map(|s| {
+                walk.stances
+                    .iter()
+                    .find(|p| p.first == s.stance.first)
+                    .unwrap()
+                    .plate
+            })
+            .collect();
+        assert_eq!(
+            complete,
+            vec![6, 5, 3],
+            "plate 4's stance is cut off by the end of the record"
+        );
         assert!(m.lateral_alternates);
-        assert!((m.step_frequency - 1.82).abs() < 0.02, "step frequency {}", m.step_frequency);
+        assert!(
+            (m.step_frequency - 1.82).abs() < 0.02,
+            "step frequency {}",
+            m.step_frequency
+        );
         assert!((m.stance_time - 0.64).abs() < 0.015, "stance {}", m.stance_time);
-        assert!((m.double_support_fraction - 0.17).abs() < 0.015, "double support {}", m.double_support_fraction);
+        assert!(
+            (m.double_support_fraction - 0.17).abs() < 0.015,
+            "double support {}",
+            m.double_support_fraction
+        );
         assert!((m.mean_vertical - 1.0).abs() < 1e-12);
-        let within = |what: &str, v: f64, lo: f64, hi: f64| assert!(v >= lo && v <= hi, "{what} {v} not in [{lo}, {hi}]");
+        let within = |what: &str, v: f64, lo: f64, hi: f64| {
+            assert!(v >= lo && v <= hi, "{what} {v} not in [{lo}, {hi}]")
+        };
         for s in &m.stances {
             within("first peak", s.vertical_peaks.0, 1.03, 1.15);
             within("second peak", s.vertical_peaks.1, 1.03, 1.15);

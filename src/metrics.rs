@@ -114,7 +114,10 @@ impl ForceSeries {
     /// Checks that the series is usable: a positive finite dt, equal lengths, finite forces.
     pub fn validate(&self) -> Result<(), MetricsError> {
         if !(self.dt.is_finite() && self.dt > 0.0) {
-            return Err(MetricsError::Input(format!("the sample interval must be positive, not {}", self.dt)));
+            return Err(MetricsError::Input(format!(
+                "the sample interval must be positive, not {}",
+                self.dt
+            )));
         }
         let n = self.len();
         for (name, s) in [("left", &self.left), ("right", &self.right)] {
@@ -126,7 +129,9 @@ impl ForceSeries {
                 )));
             }
             if let Some(i) = s.force.iter().position(|f| !f.iter().all(|x| x.is_finite())) {
-                return Err(MetricsError::Input(format!("the {name} foot's force at sample {i} is not finite")));
+                return Err(MetricsError::Input(format!(
+                    "the {name} foot's force at sample {i} is not finite"
+                )));
             }
         }
         Ok(())
@@ -193,7 +198,12 @@ pub fn stances(series: &ForceSeries) -> Vec<Stance> {
                 while i + 1 < n && c[i + 1] {
                     i += 1;
                 }
-                out.push(Stance { foot, first, last: i, complete: first > 0 && i + 1 < n });
+                out.push(Stance {
+                    foot,
+                    first,
+                    last: i,
+                    complete: first > 0 && i + 1 < n,
+                });
             }
             i += 1;
         }
@@ -233,7 +243,9 @@ pub fn analysis_window(series: &ForceSeries) -> Result<Window, MetricsError> {
     let start = tds
         .iter()
         .position(|s| series.foot(s.foot.other()).contact[s.first])
-        .ok_or_else(|| MetricsError::NotEnoughGait("no touchdown with the other foot on the ground".into()))?;
+        .ok_or_else(|| {
+            MetricsError::NotEnoughGait("no touchdown with the other foot on the ground".into())
+        })?;
     let last = tds.len() - 1;
     let steps = (last - start) / 2 * 2;
     if steps < 2 {
@@ -242,7 +254,11 @@ pub fn analysis_window(series: &ForceSeries) -> Result<Window, MetricsError> {
             tds.len() - start
         )));
     }
-    Ok(Window { start: tds[start].first, end: tds[start + steps].first, steps })
+    Ok(Window {
+        start: tds[start].first,
+        end: tds[start + steps].first,
+        steps,
+    })
 }
 
 fn check_alternation(tds: &[&Stance]) -> Result<(), MetricsError> {
@@ -297,11 +313,14 @@ pub fn stance_metrics(series: &ForceSeries, stance: Stance, body_weight: f64) ->
     let n = f.len();
     let mid = n / 2;
     let argmax = |r: std::ops::Range<usize>| {
-        r.max_by(|&a, &b| f[a][2].total_cmp(&f[b][2])).expect("a stance has a sample")
+        r.max_by(|&a, &b| f[a][2].total_cmp(&f[b][2]))
+            .expect("a stance has a sample")
     };
     let i1 = argmax(0..(mid + 1).min(n));
     let i2 = argmax(mid..n);
-    let valley = (i1.min(i2)..=i1.max(i2)).map(|i| f[i][2]).fold(f64::INFINITY, f64::min);
+    let valley = (i1.min(i2)..=i1.max(i2))
+        .map(|i| f[i][2])
+        .fold(f64::INFINITY, f64::min);
     let fold = |k: usize, init: f64, op: fn(f64, f64) -> f64| f.iter().map(|v| v[k]).fold(init, op);
     StanceMetrics {
         stance,
@@ -332,7 +351,11 @@ impl Spread {
             min = min.min(v);
             max = max.max(v);
         }
-        Spread { mean: sum / n as f64, min, max }
+        Spread {
+            mean: sum / n as f64,
+            min,
+            max,
+        }
     }
 }
 
@@ -376,20 +399,30 @@ impl GaitMetrics {
     /// Computes every metric of `series`, normalised by `body_weight` (N).
     pub fn compute(series: &ForceSeries, body_weight: f64) -> Result<GaitMetrics, MetricsError> {
         if !(body_weight.is_finite() && body_weight > 0.0) {
-            return Err(MetricsError::Input(format!("the body weight must be positive, not {body_weight}")));
+            return Err(MetricsError::Input(format!(
+                "the body weight must be positive, not {body_weight}"
+            )));
         }
         let window = analysis_window(series)?;
         let all = stances(series);
-        let stance_list: Vec<StanceMetrics> =
-            all.iter().filter(|s| s.complete).map(|&s| stance_metrics(series, s, body_weight)).collect();
+        let stance_list: Vec<StanceMetrics> = all
+            .iter()
+            .filter(|s| s.complete)
+            .map(|&s| stance_metrics(series, s, body_weight))
+            .collect();
         if stance_list.is_empty() {
-            return Err(MetricsError::NotEnoughGait("no complete stance in the record".into()));
+            return Err(MetricsError::NotEnoughGait(
+                "no complete stance in the record".into(),
+            ));
         }
         let tds: Vec<usize> = all.iter().filter(|s| s.first > 0).map(|s| s.first).collect();
         let step_period = (tds[tds.len() - 1] - tds[0]) as f64 * series.dt / (tds.len() - 1) as f64;
 
         let range = window.start..window.end;
-        let both = range.clone().filter(|&i| series.left.contact[i] && series.right.contact[i]).count();
+        let both = range
+            .clone()
+            .filter(|&i| series.left.contact[i] && series.right.contact[i])
+            .count();
         let total: Vec<[f64; 3]> = range.map(|i| series.total(i)).collect();
         let axis = |k: usize| total.iter().map(|v| v[k]).collect::<Vec<f64>>();
         let (fx, fy, fz) = (axis(0), axis(1), axis(2));
@@ -397,8 +430,11 @@ impl GaitMetrics {
         let dlf = |x: &[f64], offset: f64| {
             [1.0, 2.0, 3.0].map(|i| harmonic(x, (i - offset) * steps).0 / body_weight)
         };
-        let mean = |f: fn(&StanceMetrics) -> f64| stance_list.iter().map(f).sum::<f64>() / stance_list.len() as f64;
-        let lateral_alternates = stance_list.windows(2).all(|w| w[0].lateral_mean * w[1].lateral_mean < 0.0);
+        let mean =
+            |f: fn(&StanceMetrics) -> f64| stance_list.iter().map(f).sum::<f64>() / stance_list.len() as f64;
+        let lateral_alternates = stance_list
+            .windows(2)
+            .all(|w| w[0].lateral_mean * w[1].lateral_mean < 0.0);
         Ok(GaitMetrics {
             body_weight,
             vertical_peaks: (mean(|s| s.vertical_peaks.0), mean(|s| s.vertical_peaks.1)),
@@ -455,15 +491,24 @@ mod tests {
     /// (2k+1)·tp. Forces during a stance are a given function of the time since
     /// touchdown.
     fn synthetic(dt: f64, n: usize, tp: usize, ts: usize, f: impl Fn(f64, Foot) -> [f64; 3]) -> ForceSeries {
-        let mut s = ForceSeries { t0: 0.0, dt, ..Default::default() };
+        let mut s = ForceSeries {
+            t0: 0.0,
+            dt,
+            ..Default::default()
+        };
         for j in 0..n as i64 {
             for foot in [Foot::Left, Foot::Right] {
                 let parity = if foot == Foot::Left { 0 } else { 1 };
                 let since = (j - parity * tp as i64).rem_euclid(2 * tp as i64);
                 let on = since < ts as i64;
-                let fs = if foot == Foot::Left { &mut s.left } else { &mut s.right };
+                let fs = if foot == Foot::Left {
+                    &mut s.left
+                } else {
+                    &mut s.right
+                };
                 fs.contact.push(on);
-                fs.force.push(if on { f(since as f64 * dt, foot) } else { [0.0; 3] });
+                fs.force
+                    .push(if on { f(since as f64 * dt, foot) } else { [0.0; 3] });
             }
         }
         s
@@ -477,13 +522,21 @@ mod tests {
         let m = GaitMetrics::compute(&s, 700.0).unwrap();
         assert!((m.step_frequency - 2.0).abs() < 1e-9, "{}", m.step_frequency);
         assert!((m.stance_time - 0.6).abs() < 1e-9, "{}", m.stance_time);
-        assert!((m.double_support_fraction - 0.2).abs() < 1e-9, "{}", m.double_support_fraction);
+        assert!(
+            (m.double_support_fraction - 0.2).abs() < 1e-9,
+            "{}",
+            m.double_support_fraction
+        );
         assert_eq!(m.window.steps % 2, 0);
         assert!(m.window.steps >= 8);
         // A linear ramp: first peak at mid-stance, second at the end, valley = first peak.
         let p2 = (500.0 + 100.0 * 0.599) / 700.0;
         assert!((m.vertical_peaks.1 - p2).abs() < 1e-12, "{:?}", m.vertical_peaks);
-        assert!((m.vertical_peaks.0 - (500.0 + 100.0 * 0.3) / 700.0).abs() < 1e-12, "{:?}", m.vertical_peaks);
+        assert!(
+            (m.vertical_peaks.0 - (500.0 + 100.0 * 0.3) / 700.0).abs() < 1e-12,
+            "{:?}",
+            m.vertical_peaks
+        );
         assert!((m.valley - m.vertical_peaks.0).abs() < 1e-12);
     }
 
@@ -500,7 +553,8 @@ mod tests {
         let mut s = synthetic(dt, 4000, tp, tp, |_, _| [0.0; 3]);
         for j in 0..s.len() {
             let t = j as f64 * dt;
-            let vert = g * (1.0 + a1 * (w * t).sin() + a2 * (2.0 * w * t + 0.5).sin() + a3 * (3.0 * w * t).sin());
+            let vert =
+                g * (1.0 + a1 * (w * t).sin() + a2 * (2.0 * w * t + 0.5).sin() + a3 * (3.0 * w * t).sin());
             let lat = g * b1 * (0.5 * w * t).sin();
             let lon = g * c1 * (w * t + 1.0).sin();
             let on_left = s.left.contact[j];
@@ -519,9 +573,21 @@ mod tests {
         }
         let m = GaitMetrics::compute(&s, g).unwrap();
         let close = |a: f64, b: f64| (a - b).abs() < 1e-9;
-        assert!(close(m.dlf_vertical[0], a1) && close(m.dlf_vertical[1], a2) && close(m.dlf_vertical[2], a3), "{:?}", m.dlf_vertical);
-        assert!(close(m.dlf_lateral[0], b1) && m.dlf_lateral[1] < 1e-9, "{:?}", m.dlf_lateral);
-        assert!(close(m.dlf_longitudinal[0], c1) && m.dlf_longitudinal[1] < 1e-9, "{:?}", m.dlf_longitudinal);
+        assert!(
+            close(m.dlf_vertical[0], a1) && close(m.dlf_vertical[1], a2) && close(m.dlf_vertical[2], a3),
+            "{:?}",
+            m.dlf_vertical
+        );
+        assert!(
+            close(m.dlf_lateral[0], b1) && m.dlf_lateral[1] < 1e-9,
+            "{:?}",
+            m.dlf_lateral
+        );
+        assert!(
+            close(m.dlf_longitudinal[0], c1) && m.dlf_longitudinal[1] < 1e-9,
+            "{:?}",
+            m.dlf_longitudinal
+        );
         assert!(close(m.mean_vertical, 1.0));
         assert!((m.step_frequency - f).abs() < 1e-9);
         assert!(m.lateral_alternates);
@@ -537,11 +603,19 @@ mod tests {
         let s = synthetic(dt, 5000, tp, ts, |t, foot| {
             let ph = 2.0 * PI * t / (ts as f64 * dt);
             let side = if foot == Foot::Left { -1.0 } else { 1.0 };
-            [-0.2 * g * ph.sin(), side * 0.05 * g * (0.5 * ph).sin(), g * (0.9 + 0.2 * ph.sin().powi(2))]
+            [
+                -0.2 * g * ph.sin(),
+                side * 0.05 * g * (0.5 * ph).sin(),
+                g * (0.9 + 0.2 * ph.sin().powi(2)),
+            ]
         });
         let m = GaitMetrics::compute(&s, g).unwrap();
         let tol = 1e-4;
-        assert!((m.vertical_peaks.0 - 1.1).abs() < tol && (m.vertical_peaks.1 - 1.1).abs() < tol, "{:?}", m.vertical_peaks);
+        assert!(
+            (m.vertical_peaks.0 - 1.1).abs() < tol && (m.vertical_peaks.1 - 1.1).abs() < tol,
+            "{:?}",
+            m.vertical_peaks
+        );
         assert!((m.valley - 0.9).abs() < tol, "{}", m.valley);
         assert!((m.braking + 0.2).abs() < tol && (m.propulsion - 0.2).abs() < tol);
         assert!((m.lateral_peak - 0.05).abs() < tol);
@@ -556,9 +630,15 @@ mod tests {
     #[test]
     fn incomplete_records_are_refused() {
         let s = synthetic(1e-3, 800, 500, 600, |_, _| [0.0, 0.0, 700.0]);
-        assert!(matches!(GaitMetrics::compute(&s, 700.0), Err(MetricsError::NotEnoughGait(_))));
+        assert!(matches!(
+            GaitMetrics::compute(&s, 700.0),
+            Err(MetricsError::NotEnoughGait(_))
+        ));
         let mut s = synthetic(1e-3, 3000, 500, 600, |_, _| [0.0, 0.0, 700.0]);
         s.right.contact.pop();
-        assert!(matches!(GaitMetrics::compute(&s, 700.0), Err(MetricsError::Input(_))));
+        assert!(matches!(
+            GaitMetrics::compute(&s, 700.0),
+            Err(MetricsError::Input(_))
+        ));
     }
 }

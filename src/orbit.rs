@@ -24,7 +24,10 @@ impl Apex {
         [self.d.x, self.d.y, self.d.z, self.w.x, self.w.y]
     }
     pub fn from_slice(x: &[f64]) -> Self {
-        Self { d: Vector3::new(x[0], x[1], x[2]), w: Vector2::new(x[3], x[4]) }
+        Self {
+            d: Vector3::new(x[0], x[1], x[2]),
+            w: Vector2::new(x[3], x[4]),
+        }
     }
 
     /// Reads the apex state of a walker standing on `stance`, mirrored onto the
@@ -35,7 +38,10 @@ impl Apex {
         let r = com(y);
         let v = com_velocity(y) - deck.velocity;
         let d = Vector3::new(r.x - c.x, sign * (r.y - c.y), r.z - (deck.height(t) + r_foot));
-        Self { d, w: Vector2::new(v.x, sign * v.y) }
+        Self {
+            d,
+            w: Vector2::new(v.x, sign * v.y),
+        }
     }
 
     /// The walker's state vector at this apex on `stance`, its stance foot at `foot_at`
@@ -75,7 +81,10 @@ pub enum GaitError {
     Sequence(String),
     Integration(IntegrationError),
     /// The shooting solve did not converge.
-    NoConvergence { residual: f64, iterations: usize },
+    NoConvergence {
+        residual: f64,
+        iterations: usize,
+    },
 }
 
 impl std::fmt::Display for GaitError {
@@ -142,13 +151,19 @@ pub fn half_cycle(
         h: 1e-3,
         liftoff_loss: 0.0,
     };
-    let mut watch = HalfCycleWatch { touchdown: None, liftoff: None, problem: None };
+    let mut watch = HalfCycleWatch {
+        touchdown: None,
+        liftoff: None,
+        problem: None,
+    };
     let reached = advance(&mut core, k, MAX_HALF_CYCLE, &Deck::STILL, settings, &mut watch)?;
     if let Some(problem) = watch.problem {
         return Err(GaitError::Sequence(problem));
     }
     if reached == Reached::End {
-        return Err(GaitError::Sequence(format!("no apex within {MAX_HALF_CYCLE} s of the start")));
+        return Err(GaitError::Sequence(format!(
+            "no apex within {MAX_HALF_CYCLE} s of the start"
+        )));
     }
     let next = Apex::measure(&core.y, Leg::Left, k.r_foot, &Deck::STILL, core.t);
     let (td, lo) = (watch.touchdown.unwrap_or(0.0), watch.liftoff.unwrap_or(0.0));
@@ -195,12 +210,26 @@ impl OrbitSpec {
     /// The unknowns: d_x, d_z, w_x, then w_y and b unless planar, then ρ with push-off.
     fn unpack(&self, x: &[f64]) -> (Apex, Control) {
         let (d_x, d_z, w_x) = (x[0], x[1], x[2]);
-        let (w_y, b, rest) = if self.planar() { (0.0, 0.0, &x[3..]) } else { (x[3], x[4], &x[5..]) };
+        let (w_y, b, rest) = if self.planar() {
+            (0.0, 0.0, &x[3..])
+        } else {
+            (x[3], x[4], &x[5..])
+        };
         let push_rate = if self.push_enabled { rest[0] } else { 0.0 };
         let s = self.lateral_ratio;
         let d_y = s * ((d_x * d_x + d_z * d_z) / (1.0 - s * s)).sqrt();
-        let apex = Apex { d: Vector3::new(d_x, d_y, d_z), w: Vector2::new(w_x, w_y) };
-        (apex, Control { alpha: self.alpha, step_offset: b, push_rate })
+        let apex = Apex {
+            d: Vector3::new(d_x, d_y, d_z),
+            w: Vector2::new(w_x, w_y),
+        };
+        (
+            apex,
+            Control {
+                alpha: self.alpha,
+                step_offset: b,
+                push_rate,
+            },
+        )
     }
     fn pack(&self, apex: &Apex, control: &Control) -> Vec<f64> {
         let mut x = vec![apex.d.x, apex.d.z, apex.w.x];
@@ -212,11 +241,20 @@ impl OrbitSpec {
         }
         x
     }
-    fn residual(&self, k: &Constants, x: &[f64], settings: &Settings) -> Result<(DVector<f64>, HalfCycle), GaitError> {
+    fn residual(
+        &self,
+        k: &Constants,
+        x: &[f64],
+        settings: &Settings,
+    ) -> Result<(DVector<f64>, HalfCycle), GaitError> {
         let (apex, control) = self.unpack(x);
         let hc = half_cycle(k, &apex, &control, self.push_enabled, settings)?;
         let (a, b) = (hc.next.to_array(), apex.to_array());
-        let rows: &[usize] = if self.planar() { &[0, 2, 3] } else { &[0, 1, 2, 3, 4] };
+        let rows: &[usize] = if self.planar() {
+            &[0, 2, 3]
+        } else {
+            &[0, 1, 2, 3, 4]
+        };
         let mut r = DVector::zeros(rows.len() + 1);
         for (i, &row) in rows.iter().enumerate() {
             r[i] = a[row] - b[row];
@@ -245,7 +283,13 @@ pub fn solve(
         let norm = r.amax();
         if norm < tol {
             let (apex, control) = spec.unpack(&x);
-            return Ok(Orbit { apex, control, half_cycle: hc, residual: norm, iterations: iteration });
+            return Ok(Orbit {
+                apex,
+                control,
+                half_cycle: hc,
+                residual: norm,
+                iterations: iteration,
+            });
         }
         let mut jac = DMatrix::zeros(r.len(), n);
         for j in 0..n {
@@ -276,8 +320,14 @@ pub fn solve(
             scale *= 0.5;
         }
         if !accepted {
-            return Err(GaitError::NoConvergence { residual: norm, iterations: iteration });
+            return Err(GaitError::NoConvergence {
+                residual: norm,
+                iterations: iteration,
+            });
         }
     }
-    Err(GaitError::NoConvergence { residual: r.amax(), iterations: MAX_ITER })
+    Err(GaitError::NoConvergence {
+        residual: r.amax(),
+        iterations: MAX_ITER,
+    })
 }

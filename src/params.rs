@@ -80,14 +80,34 @@ pub struct Range {
 
 impl Range {
     const fn open(min: f64, max: f64, unit: &'static str) -> Self {
-        Self { min, max, min_open: true, max_open: true, unit }
+        Self {
+            min,
+            max,
+            min_open: true,
+            max_open: true,
+            unit,
+        }
     }
     const fn closed(min: f64, max: f64, unit: &'static str) -> Self {
-        Self { min, max, min_open: false, max_open: false, unit }
+        Self {
+            min,
+            max,
+            min_open: false,
+            max_open: false,
+            unit,
+        }
     }
     pub fn contains(&self, x: f64) -> bool {
-        let above = if self.min_open { x > self.min } else { x >= self.min };
-        let below = if self.max_open { x < self.max } else { x <= self.max };
+        let above = if self.min_open {
+            x > self.min
+        } else {
+            x >= self.min
+        };
+        let below = if self.max_open {
+            x < self.max
+        } else {
+            x <= self.max
+        };
         x.is_finite() && above && below
     }
 }
@@ -122,8 +142,14 @@ pub const RANGES: &[(&str, Range)] = &[
     ("R", Range::closed(0.0, 0.6, "m")),
     ("alpha0", Range::open(0.0, std::f64::consts::FRAC_PI_2, "rad")),
     ("f_step", Range::closed(0.5, 4.0, "Hz")),
-    ("theta0", Range::open(-std::f64::consts::FRAC_PI_2, std::f64::consts::FRAC_PI_2, "rad")),
-    ("phi0", Range::open(-std::f64::consts::FRAC_PI_2, std::f64::consts::FRAC_PI_2, "rad")),
+    (
+        "theta0",
+        Range::open(-std::f64::consts::FRAC_PI_2, std::f64::consts::FRAC_PI_2, "rad"),
+    ),
+    (
+        "phi0",
+        Range::open(-std::f64::consts::FRAC_PI_2, std::f64::consts::FRAC_PI_2, "rad"),
+    ),
     ("theta_dot0", Range::closed(-20.0, 20.0, "rad/s")),
     ("phi_dot0", Range::closed(-500.0, 500.0, "rad/s")),
     ("g", Range::closed(1.0, 30.0, "m/s2")),
@@ -201,16 +227,28 @@ impl Placement {
         let finite = Range::closed(-1e6, 1e6, "m");
         for (name, value) in [("x0", self.x0), ("y0", self.y0)] {
             if !finite.contains(value) {
-                return Err(ParamError { name, value, range: finite });
+                return Err(ParamError {
+                    name,
+                    value,
+                    range: finite,
+                });
             }
         }
         let angle = Range::closed(-10.0, 10.0, "rad");
         if !angle.contains(self.heading) {
-            return Err(ParamError { name: "heading", value: self.heading, range: angle });
+            return Err(ParamError {
+                name: "heading",
+                value: self.heading,
+                range: angle,
+            });
         }
         let time = Range::closed(0.0, 1e7, "s");
         if !time.contains(self.t_start) {
-            return Err(ParamError { name: "t_start", value: self.t_start, range: time });
+            return Err(ParamError {
+                name: "t_start",
+                value: self.t_start,
+                range: time,
+            });
         }
         Ok(())
     }
@@ -232,6 +270,11 @@ pub struct Tolerances {
 
 impl Default for Tolerances {
     fn default() -> Self {
-        Self { rtol: 1e-10, atol: 1e-12, orbit_rtol: 1e-13, orbit_tol: 1e-11 }
+        Self {
+            rtol: 1e-10,
+            atol: 1e-12,
+            orbit_rtol: 1e-13,
+            orbit_tol: 1e-11,
+        }
     }
 }

@@ -71,7 +71,12 @@ pub fn write_csv(path: &Path, rows: &[Outputs]) -> std::io::Result<()> {
 pub fn read_csv(path: &Path) -> std::io::Result<(Vec<String>, Vec<Vec<f64>>)> {
     let text = std::fs::read_to_string(path)?;
     let mut lines = text.lines();
-    let header = lines.next().unwrap_or_default().split(',').map(str::to_owned).collect();
+    let header = lines
+        .next()
+        .unwrap_or_default()
+        .split(',')
+        .map(str::to_owned)
+        .collect();
     let bad = |e: std::num::ParseFloatError| std::io::Error::new(std::io::ErrorKind::InvalidData, e);
     let rows = lines
         .filter(|l| !l.trim().is_empty())
@@ -110,7 +115,11 @@ pub fn plot_forces(path: &Path, rows: &[Outputs], title: &str) -> Result<(), Plo
     let panels = body.split_evenly((3, 1));
     let t0 = rows.first().map_or(0.0, |o| o.time);
     let t1 = rows.last().map_or(1.0, |o| o.time);
-    let axes: [(&str, usize); 3] = [("vertical Fz (BW)", 2), ("fore-aft Fx (BW)", 0), ("lateral Fy (BW)", 1)];
+    let axes: [(&str, usize); 3] = [
+        ("vertical Fz (BW)", 2),
+        ("fore-aft Fx (BW)", 0),
+        ("lateral Fy (BW)", 1),
+    ];
     for (panel, (label, axis)) in panels.iter().zip(axes) {
         let series = |f: &dyn Fn(&Outputs) -> f64| rows.iter().map(|o| (o.time, f(o))).collect::<Vec<_>>();
         let left = series(&|o| o.left.grf[axis] / weight);
@@ -131,7 +140,11 @@ pub fn plot_forces(path: &Path, rows: &[Outputs], title: &str) -> Result<(), Plo
             .label_style(("sans-serif", 16))
             .axis_desc_style(("sans-serif", 18))
             .draw()?;
-        let styles = [("left", BLUE, left), ("right", RED, right), ("total", BLACK, total)];
+        let styles = [
+            ("left", BLUE, left),
+            ("right", RED, right),
+            ("total", BLACK, total),
+        ];
         for (name, color, points) in styles {
             chart
                 .draw_series(LineSeries::new(points, color.stroke_width(2)))?
@@ -157,6 +170,15 @@ pub fn force_series(rows: &[Outputs]) -> crate::metrics::ForceSeries {
         force: rows.iter().map(|o| f(o).grf.into()).collect(),
         contact: rows.iter().map(|o| f(o).contact).collect(),
     };
-    let dt = if rows.len() > 1 { rows[1].time - rows[0].time } else { 0.0 };
-    ForceSeries { t0: rows.first().map_or(0.0, |o| o.time), dt, left: foot(&|o| &o.left), right: foot(&|o| &o.right) }
+    let dt = if rows.len() > 1 {
+        rows[1].time - rows[0].time
+    } else {
+        0.0
+    };
+    ForceSeries {
+        t0: rows.first().map_or(0.0, |o| o.time),
+        dt,
+        left: foot(&|o| &o.left),
+        right: foot(&|o| &o.right),
+    }
 }

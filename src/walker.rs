@@ -144,12 +144,20 @@ impl Gait {
             f_step: params.f_step,
             push_enabled: params.push_off,
         };
-        let settings = Settings { rtol: tolerances.orbit_rtol, atol: tolerances.orbit_rtol * 0.1 };
+        let settings = Settings {
+            rtol: tolerances.orbit_rtol,
+            atol: tolerances.orbit_rtol * 0.1,
+        };
         let orbit = solve_with_guesses(&k, params, &spec, &settings, tolerances.orbit_tol)?;
         let feedback = if params.feedback {
-            Some(Feedback::design(&k, &orbit, params.push_off, &settings).map_err(|e| {
-                WalkerError::NoGait(format!("the periodic gait at f_step = {} Hz cannot be balanced: {e}", params.f_step))
-            })?)
+            Some(
+                Feedback::design(&k, &orbit, params.push_off, &settings).map_err(|e| {
+                    WalkerError::NoGait(format!(
+                        "the periodic gait at f_step = {} Hz cannot be balanced: {e}",
+                        params.f_step
+                    ))
+                })?,
+            )
         } else {
             None
         };
@@ -186,17 +194,33 @@ fn solve_with_guesses(
     tol: f64,
 ) -> Result<Orbit, WalkerError> {
     let l_guess = params.l0 - 0.7 * params.weight() / params.k;
-    let control = Control { alpha: params.alpha0, step_offset: 0.6 * l_guess * spec.lateral_ratio, push_rate: 0.04 };
+    let control = Control {
+        alpha: params.alpha0,
+        step_offset: 0.6 * l_guess * spec.lateral_ratio,
+        push_rate: 0.04,
+    };
     let paper = {
         let l_dot = l_guess * params.theta_dot0 * params.theta0.tan();
-        let (d, d_dot) =
-            leg_from_angles(l_guess, params.theta0, params.phi0, l_dot, params.theta_dot0, params.phi_dot0);
+        let (d, d_dot) = leg_from_angles(
+            l_guess,
+            params.theta0,
+            params.phi0,
+            l_dot,
+            params.theta_dot0,
+            params.phi_dot0,
+        );
         let w = d_dot * (1.0 + k.r_foot * d.z / (l_guess * l_guess));
-        Apex { d, w: Vector2::new(w.x, w.y) }
+        Apex {
+            d,
+            w: Vector2::new(w.x, w.y),
+        }
     };
     // Step length ≈ 2 l0 sin α0 less the double-support overlap: speed ≈ 0.85 that f_step.
     let speed = 0.85 * 2.0 * params.l0 * params.alpha0.sin() * params.f_step;
-    let physical = Apex { d: Vector3::new(0.0, spec.lateral_ratio * l_guess, l_guess), w: Vector2::new(speed, 0.0) };
+    let physical = Apex {
+        d: Vector3::new(0.0, spec.lateral_ratio * l_guess, l_guess),
+        w: Vector2::new(speed, 0.0),
+    };
     let mut last = None;
     for guess in [paper, physical] {
         match orbit::solve(k, spec, (&guess, &control), settings, tol) {
@@ -204,7 +228,14 @@ fn solve_with_guesses(
             Err(e) => last = Some(e),
         }
     }
-    Err(no_gait_message(k, params, spec, settings, tol, last.expect("tried at least one guess")))
+    Err(no_gait_message(
+        k,
+        params,
+        spec,
+        settings,
+        tol,
+        last.expect("tried at least one guess"),
+    ))
 }
 
 /// Finds which way f_step must move for a gait to exist, by trying the frequencies
@@ -221,8 +252,15 @@ fn no_gait_message(
     let works = |f: f64| {
         let s = OrbitSpec { f_step: f, ..*spec };
         let speed = 0.85 * 2.0 * params.l0 * params.alpha0.sin() * f;
-        let guess = Apex { d: Vector3::new(0.0, spec.lateral_ratio * l_guess, l_guess), w: Vector2::new(speed, 0.0) };
-        let control = Control { alpha: params.alpha0, step_offset: 0.6 * l_guess * spec.lateral_ratio, push_rate: 0.04 };
+        let guess = Apex {
+            d: Vector3::new(0.0, spec.lateral_ratio * l_guess, l_guess),
+            w: Vector2::new(speed, 0.0),
+        };
+        let control = Control {
+            alpha: params.alpha0,
+            step_offset: 0.6 * l_guess * spec.lateral_ratio,
+            push_rate: 0.04,
+        };
         orbit::solve(k, &s, (&guess, &control), settings, tol).is_ok()
     };
     let probes = [1.6, 1.8, 2.0, 2.2];
@@ -274,7 +312,12 @@ impl ApexRecord {
     fn measure(time: f64, y: &StateVec, stance: Leg, k: &Constants, deck: &Deck, path_y: f64) -> Self {
         let apex = Apex::measure(y, stance, k.r_foot, deck, time);
         let foot_offset = stance.mirror_sign() * (foot(y, stance).y - path_y);
-        Self { time, stance, apex, foot_offset }
+        Self {
+            time,
+            stance,
+            apex,
+            foot_offset,
+        }
     }
 
     /// The feedback state (apex state and foot offset) as one vector.
@@ -319,7 +362,13 @@ impl Walker {
         params.validate()?;
         placement.validate()?;
         for (name, value) in [("rtol", tolerances.rtol), ("atol", tolerances.atol)] {
-            let range = Range { min: 1e-15, max: 1e-3, min_open: false, max_open: false, unit: "1" };
+            let range = Range {
+                min: 1e-15,
+                max: 1e-3,
+                min_open: false,
+                max_open: false,
+                unit: "1",
+            };
             if !range.contains(value) {
                 return Err(ParamError { name, value, range }.into());
             }
@@ -352,7 +401,10 @@ impl Walker {
             params,
             placement,
             k,
-            settings: Settings { rtol: tolerances.rtol, atol: tolerances.atol },
+            settings: Settings {
+                rtol: tolerances.rtol,
+                atol: tolerances.atol,
+            },
             rotation: Rotation2::new(placement.heading),
             gait,
             state,
@@ -387,9 +439,15 @@ impl Walker {
 
     /// Moves the start away from the orbit (for studies of balance): CoM position and
     /// velocity changes in the walker's frame; only before the walk has begun.
-    pub fn perturb_start(&mut self, com_offset: Vector3<f64>, velocity_change: Vector3<f64>) -> Result<(), WalkerError> {
+    pub fn perturb_start(
+        &mut self,
+        com_offset: Vector3<f64>,
+        velocity_change: Vector3<f64>,
+    ) -> Result<(), WalkerError> {
         if self.state.on_structure {
-            return Err(WalkerError::Input("the start can only be perturbed before the walk begins".into()));
+            return Err(WalkerError::Input(
+                "the start can only be perturbed before the walk begins".into(),
+            ));
         }
         for a in 0..3 {
             self.state.core.y[ix::R + a] += com_offset[a];
@@ -412,17 +470,30 @@ impl Walker {
     fn walker_deck(&self, input: &DeckInput, t: f64) -> Deck {
         let inverse = self.rotation.inverse();
         let v = inverse * Vector2::new(input.velocity.x, input.velocity.y);
-        Deck { z_ref: input.displacement.z, t_ref: t, velocity: Vector3::new(v.x, v.y, input.velocity.z) }
+        Deck {
+            z_ref: input.displacement.z,
+            t_ref: t,
+            velocity: Vector3::new(v.x, v.y, input.velocity.z),
+        }
     }
 
     /// Advances the walker by `dt` with the deck moving at `deck`'s velocity from
     /// `deck`'s displacement (held over the step). On error the walker is unchanged.
     pub fn advance(&mut self, dt: f64, deck: &DeckInput) -> Result<Outputs, WalkerError> {
         if !(dt.is_finite() && dt > 0.0) {
-            return Err(WalkerError::Input(format!("the time step must be finite and positive, not {dt}")));
+            return Err(WalkerError::Input(format!(
+                "the time step must be finite and positive, not {dt}"
+            )));
         }
-        if !(deck.displacement.iter().chain(deck.velocity.iter()).all(|x| x.is_finite())) {
-            return Err(WalkerError::Input("the deck's displacement and velocity must be finite".into()));
+        if !(deck
+            .displacement
+            .iter()
+            .chain(deck.velocity.iter())
+            .all(|x| x.is_finite()))
+        {
+            return Err(WalkerError::Input(
+                "the deck's displacement and velocity must be finite".into(),
+            ));
         }
         let saved = self.state;
         let result = self.advance_inner(dt, deck, &mut NoSamples);
@@ -437,14 +508,28 @@ impl Walker {
 
     /// Walks on a still deck for `duration`, the integrator choosing its own steps,
     /// and hands `sink` the outputs every `sample_dt` from the dense output.
-    pub fn run(&mut self, duration: f64, sample_dt: f64, sink: &mut dyn FnMut(&Outputs)) -> Result<(), WalkerError> {
+    pub fn run(
+        &mut self,
+        duration: f64,
+        sample_dt: f64,
+        sink: &mut dyn FnMut(&Outputs),
+    ) -> Result<(), WalkerError> {
         if !(duration.is_finite() && duration > 0.0 && sample_dt.is_finite() && sample_dt > 0.0) {
-            return Err(WalkerError::Input("duration and sample interval must be finite and positive".into()));
+            return Err(WalkerError::Input(
+                "duration and sample interval must be finite and positive".into(),
+            ));
         }
         let saved = self.state;
         let t0 = self.state.time;
         let count = (duration / sample_dt + 1e-9).floor() as u64;
-        let mut samples = Samples { walker: self.clone(), t0, dt: sample_dt, next: 1, count, sink };
+        let mut samples = Samples {
+            walker: self.clone(),
+            t0,
+            dt: sample_dt,
+            next: 1,
+            count,
+            sink,
+        };
         // Samples before the walker steps on are still outputs (zero force).
         let result = self.advance_inner(duration, &DeckInput::default(), &mut samples);
         if let Err(e) = result {
@@ -454,7 +539,12 @@ impl Walker {
         Ok(())
     }
 
-    fn advance_inner(&mut self, dt: f64, input: &DeckInput, samples: &mut dyn SampleSink) -> Result<(), WalkerError> {
+    fn advance_inner(
+        &mut self,
+        dt: f64,
+        input: &DeckInput,
+        samples: &mut dyn SampleSink,
+    ) -> Result<(), WalkerError> {
         let t_end = self.state.time + dt;
         let t_start = self.placement.t_start;
         if t_end <= t_start {
@@ -489,8 +579,15 @@ impl Walker {
             samples,
             deck,
         };
-        integrate::advance(&mut self.state.core, &self.k, t_end, &deck, &self.settings, &mut watch)
-            .map_err(WalkerError::Walk)?;
+        integrate::advance(
+            &mut self.state.core,
+            &self.k,
+            t_end,
+            &deck,
+            &self.settings,
+            &mut watch,
+        )
+        .map_err(WalkerError::Walk)?;
         self.state.steps = watch.steps;
         self.state.last_apex = watch.last_apex;
         self.state.time = t_end;
@@ -503,7 +600,17 @@ impl Walker {
     pub fn outputs(&self) -> Outputs {
         let s = &self.state;
         let deck = self.walker_deck(&s.deck, s.held_since);
-        self.outputs_of(s.time, &s.core.y, &s.core.phase, &s.core.control, &deck, &s.deck, s.on_structure, s.steps, s.core.liftoff_loss)
+        self.outputs_of(
+            s.time,
+            &s.core.y,
+            &s.core.phase,
+            &s.core.control,
+            &deck,
+            &s.deck,
+            s.on_structure,
+            s.steps,
+            s.core.liftoff_loss,
+        )
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -531,16 +638,35 @@ impl Walker {
             step_count: steps,
             ..Default::default()
         };
+        let v = com_velocity(y);
+        out.energy = 0.5 * self.k.m * v.norm_squared() + self.k.m * self.k.g * y[ix::R + 2];
         for leg in Leg::BOTH {
-            let in_contact = on_structure && phase.support.contact[leg.index()];
-            let foot_out = if in_contact {
-                let s = leg_state(&self.k, y, leg, time, &phase.support, deck);
+            let stance = phase.support.contact[leg.index()]
+                .then(|| leg_state(&self.k, y, leg, time, &phase.support, deck));
+            if let Some(s) = &stance {
+                let stretch = s.length - s.rest_length;
+                out.energy += 0.5 * self.k.k * stretch * stretch;
+            }
+            // Before the walker steps on, it stands beside the structure: no load.
+            let foot_out = if let Some(s) = stance.filter(|_| on_structure) {
                 let (theta, phi) = leg_angles(&s.d);
                 let p = origin + self.rotation * foot(y, leg)
                     - Vector2::new(input.displacement.x, input.displacement.y);
-                FootOutput { grf: to_structure(s.grf), contact_point: p, contact: true, theta, phi, length: s.length }
+                FootOutput {
+                    grf: to_structure(s.grf),
+                    contact_point: p,
+                    contact: true,
+                    theta,
+                    phi,
+                    length: s.length,
+                }
             } else {
-                FootOutput { theta: control.alpha, phi: 0.0, length: self.k.l0, ..Default::default() }
+                FootOutput {
+                    theta: control.alpha,
+                    phi: 0.0,
+                    length: self.k.l0,
+                    ..Default::default()
+                }
             };
             out.grf += foot_out.grf;
             match leg {
@@ -549,7 +675,6 @@ impl Walker {
             }
         }
         out.grf_bw = out.grf / self.params.weight();
-        out.energy = dynamics::mechanical_energy(&self.k, time, y, &phase.support, deck);
         out.balance = EnergyBalance {
             damper_loss: y[ix::DAMPER_LOSS],
             push_work: y[ix::PUSH_WORK],
@@ -595,12 +720,30 @@ struct Samples<'a> {
 
 impl SampleSink for Samples<'_> {
     fn next_time(&self) -> Option<f64> {
-        (self.next <= self.count).then(|| self.t0 + self.next as f64 * self.dt)
+        (self.next <= self.count).then_some(self.t0 + self.next as f64 * self.dt)
     }
-    fn take(&mut self, t: f64, y: &StateVec, phase: &Phase, control: &Control, steps: u64, liftoff_loss: f64) {
+    fn take(
+        &mut self,
+        t: f64,
+        y: &StateVec,
+        phase: &Phase,
+        control: &Control,
+        steps: u64,
+        liftoff_loss: f64,
+    ) {
         let w = &self.walker;
         let deck = Deck::STILL;
-        let out = w.outputs_of(t, y, phase, control, &deck, &DeckInput::default(), true, steps, liftoff_loss);
+        let out = w.outputs_of(
+            t,
+            y,
+            phase,
+            control,
+            &deck,
+            &DeckInput::default(),
+            true,
+            steps,
+            liftoff_loss,
+        );
         (self.sink)(&out);
         self.next += 1;
     }
@@ -641,6 +784,7 @@ impl Observer for Watch<'_> {
         self.samples.next_time()
     }
     fn sample(&mut self, t: f64, y: &StateVec, core: &Core) {
-        self.samples.take(t, y, &core.phase, &core.control, self.steps, core.liftoff_loss);
+        self.samples
+            .take(t, y, &core.phase, &core.control, self.steps, core.liftoff_loss);
     }
 }

@@ -11,7 +11,11 @@ fn balance_residual(o: &Outputs, e0: f64) -> f64 {
 
 #[test]
 fn energy_is_conserved_without_damping_or_push_off() {
-    let params = Params { zeta: 0.0, push_off: false, ..Params::default() };
+    let params = Params {
+        zeta: 0.0,
+        push_off: false,
+        ..Params::default()
+    };
     let mut walker = Walker::new(params).unwrap();
     let e0 = walker.outputs().energy;
     let (mut worst, mut touchdowns, mut liftoffs) = (0.0f64, 0, 0);
@@ -26,7 +30,10 @@ fn energy_is_conserved_without_damping_or_push_off() {
         liftoffs += usize::from(!now.0 && contacts.0) + usize::from(!now.1 && contacts.1);
         contacts = now;
     }
-    assert!(touchdowns >= 10 && liftoffs >= 10, "{touchdowns} touchdowns, {liftoffs} liftoffs");
+    assert!(
+        touchdowns >= 10 && liftoffs >= 10,
+        "{touchdowns} touchdowns, {liftoffs} liftoffs"
+    );
     assert!(worst <= 1e-8, "relative energy drift {worst:.3e}");
     println!("relative energy drift over 10 steps: {worst:.3e}");
 }
@@ -42,10 +49,16 @@ fn energy_balance_holds_with_damping_and_push_off() {
         worst = worst.max(balance_residual(&last, e0).abs() / e0);
     }
     let b = last.balance;
-    assert!(b.damper_loss > 10.0 && b.push_work > 10.0 && b.liftoff_loss > 0.1, "{b:?}");
+    assert!(
+        b.damper_loss > 10.0 && b.push_work > 10.0 && b.liftoff_loss > 0.1,
+        "{b:?}"
+    );
     // On the periodic gait the push-off restores what damping and liftoffs take.
     let per_step = (b.push_work - b.damper_loss - b.liftoff_loss) / 10.0;
-    assert!(per_step.abs() < 1e-6 * b.damper_loss, "net work per step {per_step:.3e} J");
+    assert!(
+        per_step.abs() < 1e-6 * b.damper_loss,
+        "net work per step {per_step:.3e} J"
+    );
     assert!(worst <= 1e-9, "energy balance residual {worst:.3e}");
 }
 
@@ -67,6 +80,9 @@ fn power_balance_holds_on_a_moving_deck() {
         worst = worst.max(balance_residual(&o, e0).abs() / e0);
     }
     let b = walker.outputs().balance;
-    assert!(b.deck_work.abs() > 1e-3, "the deck does work on the walker: {b:?}");
+    assert!(
+        b.deck_work.abs() > 1e-3,
+        "the deck does work on the walker: {b:?}"
+    );
     assert!(worst <= 1e-9, "power balance residual {worst:.3e} of the energy");
 }

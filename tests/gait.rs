@@ -26,21 +26,36 @@ fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
 #[test]
 fn solved_gait_is_mirror_periodic_and_walks_200_steps_at_the_asked_frequency() {
     for f_step in [1.7, 1.8, 2.0, 2.2] {
-        let params = Params { f_step, ..Params::default() };
+        let params = Params {
+            f_step,
+            ..Params::default()
+        };
         let mut walker = Walker::new(params).unwrap_or_else(|e| panic!("f_step {f_step}: {e}"));
         let orbit = walker.gait().orbit;
-        assert!(orbit.residual < 1e-10, "f_step {f_step}: solve residual {}", orbit.residual);
+        assert!(
+            orbit.residual < 1e-10,
+            "f_step {f_step}: solve residual {}",
+            orbit.residual
+        );
         let apexes = walk_apexes(&mut walker, 200);
         let mut worst = 0.0f64;
         for pair in apexes.windows(2) {
             assert_ne!(pair[0].stance, pair[1].stance, "stance legs alternate");
             worst = worst.max(max_abs_diff(&pair[0].feedback_state(), &pair[1].feedback_state()));
         }
-        assert!(worst < 1e-8, "f_step {f_step}: apex states differ from the mirrored previous by {worst:.3e}");
+        assert!(
+            worst < 1e-8,
+            "f_step {f_step}: apex states differ from the mirrored previous by {worst:.3e}"
+        );
         let span = apexes.last().unwrap().time - apexes[0].time;
         let realised = (apexes.len() - 1) as f64 / span;
         let error = (realised / f_step - 1.0).abs();
-        assert!(error < 1e-3, "f_step {f_step}: realised {realised} Hz ({:.2e} off)", error);
+        assert!(
+            error < 1e-3,
+            "f_step {f_step}: realised {realised} Hz ({:.2e} off)",
+            error
+        );
+        println!("f_step {f_step}: apex mismatch {worst:.2e}, realised frequency {error:.2e} off");
         let orbit_state = orbit.apex.to_array();
         assert!(max_abs_diff(&apexes.last().unwrap().apex.to_array(), &orbit_state) < 1e-8);
     }
@@ -49,13 +64,23 @@ fn solved_gait_is_mirror_periodic_and_walks_200_steps_at_the_asked_frequency() {
 #[test]
 fn controlled_gait_is_a_stable_limit_cycle_and_the_passive_one_is_not() {
     let walker = Walker::new(Params::default()).unwrap();
-    let feedback = walker.gait().feedback.as_ref().expect("feedback is on by default");
+    let feedback = walker
+        .gait()
+        .feedback
+        .as_ref()
+        .expect("feedback is on by default");
     let open = feedback.open_loop.iter().map(|z| z.norm()).fold(0.0, f64::max);
     let closed = feedback.spectral_radius();
     println!("open-loop multipliers: {:?}", feedback.open_loop);
     println!("closed-loop multipliers: {:?}", feedback.closed_loop);
-    assert!(open > 1.0, "the passive walker is unstable step to step (largest |multiplier| {open})");
-    assert!(closed < 0.9, "every controlled multiplier is inside the unit circle (largest {closed})");
+    assert!(
+        open > 1.0,
+        "the passive walker is unstable step to step (largest |multiplier| {open})"
+    );
+    assert!(
+        closed < 0.9,
+        "every controlled multiplier is inside the unit circle (largest {closed})"
+    );
 }
 
 #[test]
@@ -67,21 +92,38 @@ fn walker_started_off_the_orbit_returns_to_it() {
     let dv = Vector3::new(0.02 * orbit.apex.w.x, 0.02, 0.0);
     walker.perturb_start(Vector3::new(0.0, 0.005, 0.0), dv).unwrap();
     let apexes = walk_apexes(&mut walker, 60);
-    let deviation: Vec<f64> = apexes.iter().map(|a| max_abs_diff(&a.feedback_state(), &s_star)).collect();
-    println!("deviation per step: {:?}", deviation.iter().map(|d| format!("{d:.2e}")).collect::<Vec<_>>());
+    let deviation: Vec<f64> = apexes
+        .iter()
+        .map(|a| max_abs_diff(&a.feedback_state(), &s_star))
+        .collect();
+    println!(
+        "deviation per step: {:?}",
+        deviation.iter().map(|d| format!("{d:.2e}")).collect::<Vec<_>>()
+    );
     assert!(deviation[0] > 4e-3, "the start is off the orbit");
     // Shrinks every few steps: each deviation is below the one five steps earlier.
     for i in 5..50 {
-        assert!(deviation[i] < deviation[i - 5], "deviation grew from step {} to {i}", i - 5);
+        assert!(
+            deviation[i] < deviation[i - 5],
+            "deviation grew from step {} to {i}",
+            i - 5
+        );
     }
     let scale = orbit.apex.d.z;
-    assert!(deviation[50] < 1e-6 * scale, "after 50 steps the deviation is {:.3e}", deviation[50]);
+    assert!(
+        deviation[50] < 1e-6 * scale,
+        "after 50 steps the deviation is {:.3e}",
+        deviation[50]
+    );
 }
 
 #[test]
 fn frequency_with_no_gait_is_an_error_that_says_which_way_to_move() {
     for (f_step, advice) in [(1.0, "raise f_step"), (3.5, "lower f_step")] {
-        let params = Params { f_step, ..Params::default() };
+        let params = Params {
+            f_step,
+            ..Params::default()
+        };
         match Walker::new(params) {
             Err(WalkerError::NoGait(message)) => {
                 assert!(message.contains("f_step"), "{message}");
@@ -94,9 +136,14 @@ fn frequency_with_no_gait_is_an_error_that_says_which_way_to_move() {
 
 #[test]
 fn damping_without_push_off_has_no_periodic_gait() {
-    let params = Params { push_off: false, ..Params::default() };
+    let params = Params {
+        push_off: false,
+        ..Params::default()
+    };
     match Walker::new(params) {
-        Err(WalkerError::NoGait(message)) => assert!(message.contains("push_off") && message.contains("zeta")),
+        Err(WalkerError::NoGait(message)) => {
+            assert!(message.contains("push_off") && message.contains("zeta"))
+        }
         other => panic!("expected NoGait, got {other:?}"),
     }
 }

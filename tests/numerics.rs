@@ -24,7 +24,12 @@ fn sampled(dt: f64, every: f64, duration: f64) -> Vec<Outputs> {
 
 fn force_difference_bw(a: &Outputs, b: &Outputs, weight: f64) -> f64 {
     let foot = |o: &Outputs| [o.left.grf, o.right.grf, o.grf];
-    foot(a).iter().zip(foot(b).iter()).map(|(x, y)| (x - y).amax()).fold(0.0, f64::max) / weight
+    foot(a)
+        .iter()
+        .zip(foot(b).iter())
+        .map(|(x, y)| (x - y).amax())
+        .fold(0.0, f64::max)
+        / weight
 }
 
 #[test]
@@ -36,11 +41,16 @@ fn outputs_do_not_depend_on_the_communication_step() {
     let mut worst = 0.0f64;
     for ((a, b), c) in fine.iter().zip(&mid).zip(&coarse) {
         assert!((a.time - c.time).abs() < 1e-9 && (b.time - c.time).abs() < 1e-9);
-        worst = worst.max(force_difference_bw(a, b, weight)).max(force_difference_bw(a, c, weight));
+        worst = worst
+            .max(force_difference_bw(a, b, weight))
+            .max(force_difference_bw(a, c, weight));
         assert_eq!(a.step_count, c.step_count);
     }
     println!("largest difference between 0.1, 1 and 10 ms steps: {worst:.3e} BW");
-    assert!(worst < 1e-6, "forces differ by {worst:.3e} BW between communication steps");
+    assert!(
+        worst < 1e-6,
+        "forces differ by {worst:.3e} BW between communication steps"
+    );
 }
 
 #[test]
@@ -55,7 +65,8 @@ fn ground_reaction_force_equals_mass_times_acceleration_plus_gravity() {
     let mut worst = 0.0f64;
     let mut checked = (0, 0);
     for w in rows.windows(3) {
-        let same_phase = |a: &Outputs, b: &Outputs| a.left.contact == b.left.contact && a.right.contact == b.right.contact;
+        let same_phase =
+            |a: &Outputs, b: &Outputs| a.left.contact == b.left.contact && a.right.contact == b.right.contact;
         if !(same_phase(&w[0], &w[1]) && same_phase(&w[1], &w[2])) {
             continue; // a touchdown or liftoff between the samples
         }
@@ -63,10 +74,20 @@ fn ground_reaction_force_equals_mass_times_acceleration_plus_gravity() {
         let expected = (acc + Vector3::new(0.0, 0.0, params.g)) * params.m;
         worst = worst.max((w[1].grf - expected).amax() / params.weight());
         let feet = w[1].left.grf + w[1].right.grf;
-        assert!((feet - w[1].grf).amax() < 1e-9, "the feet's forces sum to the total");
-        if w[1].left.contact && w[1].right.contact { checked.1 += 1 } else { checked.0 += 1 }
+        assert!(
+            (feet - w[1].grf).amax() < 1e-9,
+            "the feet's forces sum to the total"
+        );
+        if w[1].left.contact && w[1].right.contact {
+            checked.1 += 1
+        } else {
+            checked.0 += 1
+        }
     }
-    assert!(checked.0 > 1000 && checked.1 > 1000, "single and double support checked: {checked:?}");
+    assert!(
+        checked.0 > 1000 && checked.1 > 1000,
+        "single and double support checked: {checked:?}"
+    );
     assert!(worst < 1e-6, "GRF differs from m (a + g) by {worst:.3e} BW");
 }
 
@@ -75,13 +96,21 @@ fn restored_state_continues_bit_identically() {
     let mut walker = Walker::new(Params::default()).unwrap();
     let deck = |i: usize| DeckInput {
         displacement: Vector3::new(0.0, 0.0, 1e-3 * (i as f64 * 0.013).sin()),
-        velocity: Vector3::new(1e-3 * (i as f64 * 0.02).cos(), 0.0, 1e-3 * 13.0 * (i as f64 * 0.013).cos()),
+        velocity: Vector3::new(
+            1e-3 * (i as f64 * 0.02).cos(),
+            0.0,
+            1e-3 * 13.0 * (i as f64 * 0.013).cos(),
+        ),
     };
     for i in 0..1234 {
         walker.advance(1e-3, &deck(i)).unwrap();
     }
     let saved = walker.save();
-    let run = |w: &mut Walker| (1234..3000).map(|i| w.advance(1e-3, &deck(i)).unwrap()).collect::<Vec<_>>();
+    let run = |w: &mut Walker| {
+        (1234..3000)
+            .map(|i| w.advance(1e-3, &deck(i)).unwrap())
+            .collect::<Vec<_>>()
+    };
     let first = run(&mut walker);
     walker.restore(&saved);
     let second = run(&mut walker);
@@ -90,7 +119,10 @@ fn restored_state_continues_bit_identically() {
     other.restore(&saved);
     let third = run(&mut other);
     assert!(first == second && second == third, "continuations differ");
-    assert!(first.iter().any(|o| o.left.contact && o.right.contact), "the span includes double support");
+    assert!(
+        first.iter().any(|o| o.left.contact && o.right.contact),
+        "the span includes double support"
+    );
 }
 
 fn reference_path() -> PathBuf {
@@ -105,21 +137,40 @@ pub fn reference_walk() -> Vec<Outputs> {
 #[test]
 fn default_walk_matches_the_checked_in_reference() {
     let path = reference_path();
-    let (header, rows) = report::read_csv(&path)
-        .unwrap_or_else(|e| panic!("cannot read {} ({e}); regenerate it with `cargo run --example reference`", path.display()));
+    let (header, rows) = report::read_csv(&path).unwrap_or_else(|e| {
+        panic!(
+            "cannot read {} ({e}); regenerate it with `cargo run --example reference`",
+            path.display()
+        )
+    });
     let now = reference_walk();
     assert_eq!(rows.len(), now.len(), "the reference has one row per 10 ms");
     let mut worst = (0.0f64, String::new());
     for (row, o) in rows.iter().zip(&now) {
         for ((name, value), expected) in report::columns(o).iter().zip(row) {
             // Forces in newtons compared in body weights; everything else absolutely.
-            let scale = if name.starts_with('F') && !name.ends_with("_bw") { Params::default().weight() } else { 1.0 };
+            let scale = if name.starts_with('F') && !name.ends_with("_bw") {
+                Params::default().weight()
+            } else {
+                1.0
+            };
             let error = (value - expected).abs() / scale;
             if error > worst.0 {
                 worst = (error, format!("{name} at t = {}", o.time));
             }
         }
     }
-    assert_eq!(header, report::columns(&now[0]).iter().map(|(n, _)| n.to_string()).collect::<Vec<_>>());
-    assert!(worst.0 < 1e-9, "the walk changed: {} differs by {:.3e}", worst.1, worst.0);
+    assert_eq!(
+        header,
+        report::columns(&now[0])
+            .iter()
+            .map(|(n, _)| n.to_string())
+            .collect::<Vec<_>>()
+    );
+    assert!(
+        worst.0 < 1e-9,
+        "the walk changed: {} differs by {:.3e}",
+        worst.1,
+        worst.0
+    );
 }

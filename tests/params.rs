@@ -27,7 +27,10 @@ fn rejected(result: Result<Walker, WalkerError>, name: &str, value: f64) {
     match result {
         Err(WalkerError::Param(ParamError { name: bad, .. })) if bad == name => {
             let message = result.err().unwrap().to_string();
-            assert!(message.contains(name) && message.contains("allowed range"), "{message}");
+            assert!(
+                message.contains(name) && message.contains("allowed range"),
+                "{message}"
+            );
         }
         Err(other) => panic!("{name} = {value}: wrong error {other}"),
         Ok(_) => panic!("{name} = {value} was accepted"),
@@ -39,7 +42,13 @@ fn every_invalid_parameter_is_rejected_by_name() {
     assert_eq!(RANGES.len(), 12, "every real parameter has a range");
     for (name, range) in RANGES {
         let width = range.max - range.min;
-        for value in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, range.min - 0.01 * width, range.max + 0.01 * width] {
+        for value in [
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            range.min - 0.01 * width,
+            range.max + 0.01 * width,
+        ] {
             let params = with(name, value);
             assert_eq!(params.validate().unwrap_err().name, *name);
             rejected(Walker::new(params), name, value);
@@ -50,24 +59,65 @@ fn every_invalid_parameter_is_rejected_by_name() {
         rejected(Walker::new(with("alpha0", value)), "alpha0", value);
     }
     // The foot must fit under the leg.
-    rejected(Walker::new(Params { r_foot: 0.7, l0: 0.8, ..Params::default() }), "R", 0.7);
+    rejected(
+        Walker::new(Params {
+            r_foot: 0.7,
+            l0: 0.8,
+            ..Params::default()
+        }),
+        "R",
+        0.7,
+    );
 }
 
 #[test]
 fn placement_and_tolerances_are_range_checked() {
     let p = Params::default();
     let bad_placements = [
-        ("x0", Placement { x0: f64::NAN, ..Placement::default() }),
-        ("y0", Placement { y0: f64::INFINITY, ..Placement::default() }),
-        ("heading", Placement { heading: f64::NAN, ..Placement::default() }),
-        ("t_start", Placement { t_start: -1.0, ..Placement::default() }),
+        (
+            "x0",
+            Placement {
+                x0: f64::NAN,
+                ..Placement::default()
+            },
+        ),
+        (
+            "y0",
+            Placement {
+                y0: f64::INFINITY,
+                ..Placement::default()
+            },
+        ),
+        (
+            "heading",
+            Placement {
+                heading: f64::NAN,
+                ..Placement::default()
+            },
+        ),
+        (
+            "t_start",
+            Placement {
+                t_start: -1.0,
+                ..Placement::default()
+            },
+        ),
     ];
     for (name, placement) in bad_placements {
         let result = Walker::with(p, placement, Tolerances::default());
-        assert!(matches!(&result, Err(WalkerError::Param(e)) if e.name == name), "{name}: {:?}", result.err());
+        assert!(
+            matches!(&result, Err(WalkerError::Param(e)) if e.name == name),
+            "{name}: {:?}",
+            result.err()
+        );
     }
-    let bad = Tolerances { rtol: 0.5, ..Tolerances::default() };
-    assert!(matches!(Walker::with(p, Placement::default(), bad), Err(WalkerError::Param(e)) if e.name == "rtol"));
+    let bad = Tolerances {
+        rtol: 0.5,
+        ..Tolerances::default()
+    };
+    assert!(
+        matches!(Walker::with(p, Placement::default(), bad), Err(WalkerError::Param(e)) if e.name == "rtol")
+    );
 }
 
 #[test]
@@ -75,8 +125,16 @@ fn values_inside_the_ranges_are_accepted() {
     for (name, range) in RANGES {
         // At a closed bound, or just inside an open one, validation passes.
         for value in [range.min, range.max] {
-            let inside = if value == range.min { range.min_open } else { range.max_open };
-            let v = if inside { value - (value - 0.5 * (range.min + range.max)) * 1e-6 } else { value };
+            let inside = if value == range.min {
+                range.min_open
+            } else {
+                range.max_open
+            };
+            let v = if inside {
+                value - (value - 0.5 * (range.min + range.max)) * 1e-6
+            } else {
+                value
+            };
             let mut p = with(name, v);
             p.r_foot = p.r_foot.min(0.75 * p.l0); // the foot must fit under the shortest leg
             assert!(p.validate().is_ok(), "{name} = {v} is allowed");
@@ -84,7 +142,11 @@ fn values_inside_the_ranges_are_accepted() {
     }
     assert!(range_of("m").is_some() && range_of("nonsense").is_none());
     // Zero damping with push-off is a walker too (the push-off solves to zero).
-    assert!(Walker::new(Params { zeta: 0.0, ..Params::default() }).is_ok());
+    assert!(Walker::new(Params {
+        zeta: 0.0,
+        ..Params::default()
+    })
+    .is_ok());
 }
 
 #[test]
@@ -93,7 +155,10 @@ fn bad_time_steps_and_deck_inputs_are_refused_and_leave_the_walker_as_it_was() {
     walker.advance(0.1, &Default::default()).unwrap();
     let before = walker.save();
     for dt in [0.0, -1e-3, f64::NAN, f64::INFINITY] {
-        assert!(matches!(walker.advance(dt, &Default::default()), Err(WalkerError::Input(_))));
+        assert!(matches!(
+            walker.advance(dt, &Default::default()),
+            Err(WalkerError::Input(_))
+        ));
     }
     let mut deck = walker3d::DeckInput::default();
     deck.velocity.z = f64::NAN;

@@ -213,10 +213,7 @@ fn implicit_leg(r: f64, x_ref: f64, x: f64, z: f64, guess: f64) -> (f64, f64) {
         if step.abs() < 1e-15 {
             break;
         }
-        assert!(
-            i < 59,
-            "Newton for the trailing leg's angle did not converge"
-        );
+        assert!(i < 59, "Newton for the trailing leg's angle did not converge");
     }
     let a = x - x_ref - r * th;
     (th, a.hypot(z - r))
@@ -290,12 +287,7 @@ impl Planar {
 
     fn rk4(&self, w: &Walk, t: f64, q: &[f64; 4], h: f64) -> [f64; 4] {
         let add = |a: &[f64; 4], b: &[f64; 4], f: f64| {
-            [
-                a[0] + f * b[0],
-                a[1] + f * b[1],
-                a[2] + f * b[2],
-                a[3] + f * b[3],
-            ]
+            [a[0] + f * b[0], a[1] + f * b[1], a[2] + f * b[2], a[3] + f * b[3]]
         };
         let k1 = self.deriv(w, t, q);
         let k2 = self.deriv(w, t + 0.5 * h, &add(q, &k1, 0.5 * h));
@@ -444,9 +436,7 @@ impl Planar {
                 let total = [e.g_lead[0] + tr.grf[0], e.g_lead[1] + tr.grf[1]];
                 (
                     total,
-                    (total[0] - newton[0])
-                        .abs()
-                        .max((total[1] - newton[1]).abs()),
+                    (total[0] - newton[0]).abs().max((total[1] - newton[1]).abs()),
                 )
             }
             _ => {
@@ -649,8 +639,8 @@ fn compare_with_independent_model(
         feedback: false,
         ..planar_params(base)
     };
-    let mut walker = Walker::with(p, Default::default(), tolerances)
-        .expect("the planar walker has a periodic gait");
+    let mut walker =
+        Walker::with(p, Default::default(), tolerances).expect("the planar walker has a periodic gait");
     let gait = walker.gait().clone();
     let orbit = gait.orbit;
     assert!(gait.feedback.is_none());
@@ -722,20 +712,13 @@ fn compare_with_independent_model(
     };
     integrate::advance(&mut core, &k, duration, &Deck::STILL, &settings, &mut log)
         .expect("the open-loop walk runs");
-    let theirs: Vec<(f64, Event)> = log
-        .0
-        .iter()
-        .map(|&(t, e)| (t, as_planar_event(e)))
-        .collect();
+    let theirs: Vec<(f64, Event)> = log.0.iter().map(|&(t, e)| (t, as_planar_event(e))).collect();
     assert_eq!(
         theirs.iter().map(|e| e.1).collect::<Vec<_>>(),
         my_events.iter().map(|e| e.1).collect::<Vec<_>>(),
         "the event sequences differ"
     );
-    let apexes = my_events
-        .iter()
-        .filter(|e| matches!(e.1, Event::Apex(_)))
-        .count();
+    let apexes = my_events.iter().filter(|e| matches!(e.1, Event::Apex(_))).count();
     assert_eq!(apexes, half_cycles);
     for (&(ta, ev), &(tb, _)) in my_events.iter().zip(&theirs) {
         assert!(
@@ -754,12 +737,7 @@ fn compare_with_independent_model(
     assert_eq!(outputs.len(), mine.len());
     let weight = p.m * p.g;
     for (o, s) in outputs.iter().zip(&mine) {
-        assert!(
-            (o.time - s.t).abs() < 1e-12,
-            "sample times {} vs {}",
-            o.time,
-            s.t
-        );
+        assert!((o.time - s.t).abs() < 1e-12, "sample times {} vs {}", o.time, s.t);
         assert_no_lateral(o, 0.0);
         // A sample within a hair of an event may fall on either side of it.
         if event_times.iter().any(|&te| (te - s.t).abs() < 1e-7) {
@@ -778,18 +756,8 @@ fn compare_with_independent_model(
         check("com z", o.com.z, s.com[1], &mut dev.com);
         check("com vx", o.com_velocity.x, s.vel[0], &mut dev.vel);
         check("com vz", o.com_velocity.z, s.vel[1], &mut dev.vel);
-        check(
-            "Fx/BW",
-            o.grf.x / weight,
-            s.grf[0] / weight,
-            &mut dev.grf_bw,
-        );
-        check(
-            "Fz/BW",
-            o.grf.z / weight,
-            s.grf[1] / weight,
-            &mut dev.grf_bw,
-        );
+        check("Fx/BW", o.grf.x / weight, s.grf[0] / weight, &mut dev.grf_bw);
+        check("Fz/BW", o.grf.z / weight, s.grf[1] / weight, &mut dev.grf_bw);
         check(
             "energy/(m g l0)",
             o.energy / (weight * p.l0),
@@ -798,11 +766,7 @@ fn compare_with_independent_model(
         );
         for (leg, f) in [(LEFT, &o.left), (RIGHT, &o.right)] {
             let foot = s.feet[leg];
-            assert_eq!(
-                f.contact, foot.contact,
-                "contact of leg {leg} at t = {}",
-                s.t
-            );
+            assert_eq!(f.contact, foot.contact, "contact of leg {leg} at t = {}", s.t);
             if foot.contact {
                 check(
                     "foot Fx/BW",
@@ -897,16 +861,9 @@ fn conservative_planar_walk_at_2hz_matches_independent_lagrangian_model_and_cons
     // (kinetic, potential and the springs of the legs in contact) is conserved
     // through touchdowns and liftoffs.
     let e0 = mine[0].energy;
-    let drift = mine
-        .iter()
-        .map(|s| (s.energy - e0).abs())
-        .fold(0.0, f64::max)
-        / e0;
+    let drift = mine.iter().map(|s| (s.energy - e0).abs()).fold(0.0, f64::max) / e0;
     println!("independent model: energy drift {drift:.2e} relative");
-    assert!(
-        drift < 1e-12,
-        "independent model's energy drifts by {drift:e}"
-    );
+    assert!(drift < 1e-12, "independent model's energy drifts by {drift:e}");
 }
 
 #[test]

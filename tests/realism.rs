@@ -17,22 +17,37 @@ fn settled_walk(params: Params) -> Vec<Outputs> {
 #[test]
 fn forces_have_the_shape_of_walking_from_1_6_to_2_2_hz() {
     for f_step in [1.6, 1.8, 2.0, 2.2] {
-        let params = Params { f_step, ..Params::default() };
+        let params = Params {
+            f_step,
+            ..Params::default()
+        };
         let rows = settled_walk(params);
         let series = report::force_series(&rows);
         let m = GaitMetrics::compute(&series, params.weight()).unwrap();
         assert!(m.stances.len() >= 8, "{f_step} Hz: {} stances", m.stances.len());
         for s in &m.stances {
             let (p1, p2) = s.vertical_peaks;
-            assert!(s.valley < p1.min(p2) - 0.005, "{f_step} Hz: two vertical peaks {p1:.3}/{p2:.3} and a valley {:.3}", s.valley);
-            assert!(s.braking < -0.1 && s.propulsion > 0.1, "{f_step} Hz: braking {:.3}, propulsion {:.3}", s.braking, s.propulsion);
+            assert!(
+                s.valley < p1.min(p2) - 0.005,
+                "{f_step} Hz: two vertical peaks {p1:.3}/{p2:.3} and a valley {:.3}",
+                s.valley
+            );
+            assert!(
+                s.braking < -0.1 && s.propulsion > 0.1,
+                "{f_step} Hz: braking {:.3}, propulsion {:.3}",
+                s.braking,
+                s.propulsion
+            );
             // Braking comes first, then propulsion.
             let f = &series.foot(s.stance.foot).force[s.stance.first..=s.stance.last];
             let argmin = (0..f.len()).min_by(|&a, &b| f[a][0].total_cmp(&f[b][0])).unwrap();
             let argmax = (0..f.len()).max_by(|&a, &b| f[a][0].total_cmp(&f[b][0])).unwrap();
             assert!(argmin < argmax, "{f_step} Hz: braking before propulsion");
         }
-        assert!(m.lateral_alternates, "{f_step} Hz: the lateral force alternates sign from step to step");
+        assert!(
+            m.lateral_alternates,
+            "{f_step} Hz: the lateral force alternates sign from step to step"
+        );
         // The lateral force's fundamental is at half the step frequency.
         let window = &rows[m.window.start..m.window.end];
         let lateral: Vec<f64> = window.iter().map(|o| o.grf_bw.y).collect();
@@ -40,9 +55,16 @@ fn forces_have_the_shape_of_walking_from_1_6_to_2_2_hz() {
         let (half, _) = harmonic(&lateral, cycles);
         for k in [2.0, 3.0, 4.0] {
             let (other, _) = harmonic(&lateral, k * cycles);
-            assert!(other < 0.5 * half, "{f_step} Hz: lateral harmonic {k}·f/2 {other:.4} vs f/2 {half:.4}");
+            assert!(
+                other < 0.5 * half,
+                "{f_step} Hz: lateral harmonic {k}·f/2 {other:.4} vs f/2 {half:.4}"
+            );
         }
-        assert!((m.mean_vertical - 1.0).abs() < 2e-3, "{f_step} Hz: mean vertical force {:.4} BW", m.mean_vertical);
+        assert!(
+            (m.mean_vertical - 1.0).abs() < 2e-3,
+            "{f_step} Hz: mean vertical force {:.4} BW",
+            m.mean_vertical
+        );
         assert!((m.step_frequency / f_step - 1.0).abs() < 1e-3);
     }
 }
@@ -53,10 +75,26 @@ fn default_walker_lands_in_the_measured_windows_it_is_meant_to() {
     let m = GaitMetrics::compute(&report::force_series(&settled_walk(params)), params.weight()).unwrap();
     println!("{m:#?}");
     assert!((-0.2..=-0.15).contains(&m.braking), "braking {:.3} BW", m.braking);
-    assert!((0.15..=0.25).contains(&m.propulsion), "propulsion {:.3} BW", m.propulsion);
-    assert!((0.17..=0.25).contains(&m.double_support_fraction), "double support {:.3}", m.double_support_fraction);
+    assert!(
+        (0.15..=0.25).contains(&m.propulsion),
+        "propulsion {:.3} BW",
+        m.propulsion
+    );
+    assert!(
+        (0.17..=0.25).contains(&m.double_support_fraction),
+        "double support {:.3}",
+        m.double_support_fraction
+    );
     assert!((0.7..=0.9).contains(&m.valley), "valley {:.3} BW", m.valley);
-    assert!((0.15..=0.4).contains(&m.dlf_vertical[0]), "vertical DLF at f {:.3}", m.dlf_vertical[0]);
+    assert!(
+        (0.15..=0.4).contains(&m.dlf_vertical[0]),
+        "vertical DLF at f {:.3}",
+        m.dlf_vertical[0]
+    );
     // The lateral force is below the measured 0.04-0.08 BW at these defaults (docs/model.md §10).
-    assert!((0.025..0.04).contains(&m.lateral_peak), "lateral peak {:.3} BW", m.lateral_peak);
+    assert!(
+        (0.025..0.04).contains(&m.lateral_peak),
+        "lateral peak {:.3} BW",
+        m.lateral_peak
+    );
 }

@@ -103,21 +103,42 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let csv = args.out.join("forces.csv");
     let png = args.out.join("forces.png");
     report::write_csv(&csv, &rows)?;
-    let title = format!("Ground reaction forces: m {} kg, k {} N/m, zeta {}, f_step {} Hz", params.m, params.k, params.zeta, params.f_step);
+    let title = format!(
+        "Ground reaction forces: m {} kg, k {} N/m, zeta {}, f_step {} Hz",
+        params.m, params.k, params.zeta, params.f_step
+    );
     report::plot_forces(&png, &rows, &title)?;
 
     let hc = &gait.orbit.half_cycle;
-    println!("walker3d: {} s walked in {} steps of {} s", args.duration, steps, args.dt);
-    println!("  periodic gait solved in {:.1} ms (residual {:.1e}, {} Newton iterations)",
-        solve_time.as_secs_f64() * 1e3, gait.orbit.residual, gait.orbit.iterations);
-    println!("  speed {:.3} m/s, step length {:.3} m, step width {:.3} m, double support {:.3} s per step",
-        gait.speed, gait.step_length, gait.step_width, hc.double_support);
-    println!("  apex: l {:.4} m, theta0 {:.4} rad, phi0 {:.4} rad, theta_dot0 {:.4} rad/s, phi_dot0 {:.3} rad/s",
-        gait.apex_length, gait.theta0, gait.phi0, gait.theta_dot0, gait.phi_dot0);
-    println!("  push-off rate {:.4} m/s, lateral step offset {:.4} m", gait.orbit.control.push_rate, gait.orbit.control.step_offset);
+    println!(
+        "walker3d: {} s walked in {} steps of {} s",
+        args.duration, steps, args.dt
+    );
+    println!(
+        "  periodic gait solved in {:.1} ms (residual {:.1e}, {} Newton iterations)",
+        solve_time.as_secs_f64() * 1e3,
+        gait.orbit.residual,
+        gait.orbit.iterations
+    );
+    println!(
+        "  speed {:.3} m/s, step length {:.3} m, step width {:.3} m, double support {:.3} s per step",
+        gait.speed, gait.step_length, gait.step_width, hc.double_support
+    );
+    println!(
+        "  apex: l {:.4} m, theta0 {:.4} rad, phi0 {:.4} rad, theta_dot0 {:.4} rad/s, phi_dot0 {:.3} rad/s",
+        gait.apex_length, gait.theta0, gait.phi0, gait.theta_dot0, gait.phi_dot0
+    );
+    println!(
+        "  push-off rate {:.4} m/s, lateral step offset {:.4} m",
+        gait.orbit.control.push_rate, gait.orbit.control.step_offset
+    );
     if let Some(fb) = &gait.feedback {
         let radius = |v: &[nalgebra::Complex<f64>]| v.iter().map(|z| z.norm()).fold(0.0, f64::max);
-        println!("  step-to-step multipliers: passive max |λ| {:.3}, controlled max |λ| {:.3}", radius(&fb.open_loop), radius(&fb.closed_loop));
+        println!(
+            "  step-to-step multipliers: passive max |λ| {:.3}, controlled max |λ| {:.3}",
+            radius(&fb.open_loop),
+            radius(&fb.closed_loop)
+        );
     }
     // Metrics over the last whole gait cycles (the first second is left out).
     let settled: Vec<Outputs> = rows.iter().filter(|o| o.time >= 1.0).copied().collect();
@@ -125,14 +146,24 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         Ok(m) => {
             println!("  per foot (BW): vertical peaks {:.3} / {:.3}, valley {:.3}, braking {:.3}, propulsion {:.3}, lateral peak {:.3}",
                 m.vertical_peaks.0, m.vertical_peaks.1, m.valley, m.braking, m.propulsion, m.lateral_peak);
-            println!("  stance {:.3} s, double support {:.1} % of the gait cycle, step frequency {:.4} Hz",
-                m.stance_time, 100.0 * m.double_support_fraction, m.step_frequency);
-            println!("  dynamic load factors: vertical {:.3} / {:.3} / {:.3} (1-3 f), lateral {:.3} (f/2)",
-                m.dlf_vertical[0], m.dlf_vertical[1], m.dlf_vertical[2], m.dlf_lateral[0]);
+            println!(
+                "  stance {:.3} s, double support {:.1} % of the gait cycle, step frequency {:.4} Hz",
+                m.stance_time,
+                100.0 * m.double_support_fraction,
+                m.step_frequency
+            );
+            println!(
+                "  dynamic load factors: vertical {:.3} / {:.3} / {:.3} (1-3 f), lateral {:.3} (f/2)",
+                m.dlf_vertical[0], m.dlf_vertical[1], m.dlf_vertical[2], m.dlf_lateral[0]
+            );
         }
         Err(e) => println!("  (no gait metrics: {e})"),
     }
-    println!("  walking took {:.2} ms of CPU for {} s simulated", walk_time.as_secs_f64() * 1e3, args.duration);
+    println!(
+        "  walking took {:.2} ms of CPU for {} s simulated",
+        walk_time.as_secs_f64() * 1e3,
+        args.duration
+    );
     println!("  wrote {} and {}", csv.display(), png.display());
     Ok(())
 }
