@@ -90,29 +90,38 @@ impl Feedback {
         let u_star = control_vector(&orbit.control);
         let active = [true, true, push_enabled];
         let planar = orbit.apex.d.y == 0.0 && orbit.apex.w.y == 0.0;
+        // Central differences of the map in each state and each active control.
+        let derivative = |perturb: &dyn Fn(f64) -> ([f64; STATE], [f64; CONTROLS])| {
+            let h = 1e-6;
+            let ((sp, up), (sm, um)) = (perturb(h), perturb(-h));
+            let fp = step_map(k, &sp, &up, push_enabled, settings)?;
+            let fm = step_map(k, &sm, &um, push_enabled, settings)?;
+            Ok::<_, GaitError>(DVector::from_iterator(
+                STATE,
+                (0..STATE).map(|i| (fp[i] - fm[i]) / (2.0 * h)),
+            ))
+        };
         let mut a = DMatrix::zeros(STATE, STATE);
         let mut b = DMatrix::zeros(STATE, CONTROLS);
         for j in 0..STATE {
-            let h = 1e-6;
-            let (mut sp, mut sm) = (s_star, s_star);
-            sp[j] += h;
-            sm[j] -= h;
-            let fp = step_map(k, &sp, &u_star, push_enabled, settings)?;
-            let fm = step_map(k, &sm, &u_star, push_enabled, settings)?;
-            for i in 0..STATE {
-                a[(i, j)] = (fp[i] - fm[i]) / (2.0 * h);
-            }
+            a.set_column(
+                j,
+                &derivative(&|h| {
+                    let mut s = s_star;
+                    s[j] += h;
+                    (s, u_star)
+                })?,
+            );
         }
         for j in (0..CONTROLS).filter(|&j| active[j]) {
-            let h = 1e-6;
-            let (mut up, mut um) = (u_star, u_star);
-            up[j] += h;
-            um[j] -= h;
-            let fp = step_map(k, &s_star, &up, push_enabled, settings)?;
-            let fm = step_map(k, &s_star, &um, push_enabled, settings)?;
-            for i in 0..STATE {
-                b[(i, j)] = (fp[i] - fm[i]) / (2.0 * h);
-            }
+            b.set_column(
+                j,
+                &derivative(&|h| {
+                    let mut u = u_star;
+                    u[j] += h;
+                    (s_star, u)
+                })?,
+            );
         }
         if planar {
             // Mirror symmetry decouples the sagittal (d_x, d_z, w_x; α, ρ) and lateral

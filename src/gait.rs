@@ -127,17 +127,9 @@ pub fn event_value(
     control: &Control,
     deck: &Deck,
 ) -> f64 {
-    match event {
-        GaitEvent::Liftoff(leg) => leg_state(k, y, leg, t, &phase.support, deck).force,
-        GaitEvent::Fall(Fall::LegCollapsed(leg)) => {
-            leg_state(k, y, leg, t, &phase.support, deck).length - COLLAPSE_FRACTION * k.l0
-        }
-        GaitEvent::Fall(Fall::ComBelowFeet) => y[ix::R + 2] - (deck.height(t) + k.r_foot),
-        GaitEvent::Touchdown(_) => y[ix::R + 2] - k.l0 * control.alpha.cos() - (deck.height(t) + k.r_foot),
-        GaitEvent::Apex(_) => y[ix::V + 2] - deck.velocity.z,
-        // Not a crossing: found by counting events (integrate::Burst).
-        GaitEvent::Fall(Fall::LostFooting) => 1.0,
-    }
+    let mut out = [0.0; MAX_EVENTS];
+    event_values(&[event], k, t, y, phase, control, deck, &mut out);
+    out[0]
 }
 
 /// Every armed event's function at one instant, each contact leg's kinematics
@@ -154,18 +146,19 @@ pub fn event_values(
     out: &mut [f64; MAX_EVENTS],
 ) {
     let mut legs: [Option<LegState>; 2] = [None, None];
+    let mut leg =
+        |leg: Leg| *legs[leg.index()].get_or_insert_with(|| leg_state(k, y, leg, t, &phase.support, deck));
     for (value, &event) in out.iter_mut().zip(events) {
         *value = match event {
-            GaitEvent::Liftoff(leg) | GaitEvent::Fall(Fall::LegCollapsed(leg)) => {
-                let s =
-                    legs[leg.index()].get_or_insert_with(|| leg_state(k, y, leg, t, &phase.support, deck));
-                if matches!(event, GaitEvent::Liftoff(_)) {
-                    s.force
-                } else {
-                    s.length - COLLAPSE_FRACTION * k.l0
-                }
+            GaitEvent::Liftoff(l) => leg(l).force,
+            GaitEvent::Fall(Fall::LegCollapsed(l)) => leg(l).length - COLLAPSE_FRACTION * k.l0,
+            GaitEvent::Fall(Fall::ComBelowFeet) => y[ix::R + 2] - (deck.height(t) + k.r_foot),
+            GaitEvent::Touchdown(_) => {
+                y[ix::R + 2] - k.l0 * control.alpha.cos() - (deck.height(t) + k.r_foot)
             }
-            _ => event_value(event, k, t, y, phase, control, deck),
+            GaitEvent::Apex(_) => y[ix::V + 2] - deck.velocity.z,
+            // Not a crossing: found by counting events (integrate::Burst).
+            GaitEvent::Fall(Fall::LostFooting) => 1.0,
         };
     }
 }
