@@ -122,6 +122,15 @@ impl Observer for HalfCycleWatch {
         match (event, self.touchdown, self.liftoff) {
             (GaitEvent::Touchdown(Leg::Left), None, None) => self.touchdown = Some(core.t),
             (GaitEvent::Liftoff(Leg::Right), Some(_), None) => self.liftoff = Some(core.t),
+            // An apex at the liftoff itself (the CoM already falling) is no apex of
+            // single support: the map would not be smooth there.
+            (GaitEvent::Apex(Leg::Left), Some(_), Some(liftoff)) if core.t - liftoff < 1e-9 => {
+                self.problem = Some(format!(
+                    "the CoM was already descending when the trailing leg lifted off at t = {liftoff:.4} s: \
+                     no apex in single support"
+                ));
+                return Flow::Stop;
+            }
             (GaitEvent::Apex(Leg::Left), Some(_), Some(_)) => return Flow::Stop,
             (other, _, _) => {
                 self.problem = Some(format!(
@@ -151,6 +160,15 @@ pub fn half_cycle(
         h: 1e-3,
         liftoff_loss: 0.0,
     };
+    // A gait whose CoM is already below touchdown height at the apex would land at
+    // once: it has no single support, and its map is not smooth there.
+    let clearance = core.y[ix::R + 2] - k.l0 * control.alpha.cos() - k.r_foot;
+    if clearance <= 0.0 {
+        return Err(GaitError::Sequence(format!(
+            "at the apex the CoM is {:.1} mm below the touchdown height l0 cos(alpha0): no single support",
+            -1e3 * clearance
+        )));
+    }
     let mut watch = HalfCycleWatch {
         touchdown: None,
         liftoff: None,

@@ -138,17 +138,12 @@ impl Gait {
                 params.zeta
             )));
         }
-        let spec = OrbitSpec {
-            lateral_ratio: params.theta0.sin() * params.phi0.sin(),
-            alpha: params.alpha0,
-            f_step: params.f_step,
-            push_enabled: params.push_off,
-        };
         let settings = Settings {
             rtol: tolerances.orbit_rtol,
             atol: tolerances.orbit_rtol * 0.1,
         };
-        let orbit = solve_with_guesses(&k, params, &spec, &settings, tolerances.orbit_tol)?;
+        let orbit = find_orbit(params, &settings, tolerances.orbit_tol)
+            .map_err(|e| no_gait_message(params, &settings, tolerances.orbit_tol, e))?;
         let feedback = if params.feedback {
             Some(
                 Feedback::design(&k, &orbit, params.push_off, &settings).map_err(|e| {
@@ -183,16 +178,20 @@ impl Gait {
     }
 }
 
+fn orbit_spec(params: &Params, push_enabled: bool) -> OrbitSpec {
+    OrbitSpec {
+        lateral_ratio: params.theta0.sin() * params.phi0.sin(),
+        alpha: params.alpha0,
+        f_step: params.f_step,
+        push_enabled,
+    }
+}
+
 /// The shooting solve from the paper's initial state (θ0, φ0, θ̇0, φ̇0) and, failing
-/// that, from a start built from the step frequency; a parameter set with no gait
-/// is reported with the direction in which to move f_step.
-fn solve_with_guesses(
-    k: &Constants,
-    params: &Params,
-    spec: &OrbitSpec,
-    settings: &Settings,
-    tol: f64,
-) -> Result<Orbit, WalkerError> {
+/// that, from a start built from the step frequency.
+fn solve_direct(params: &Params, settings: &Settings, tol: f64) -> Result<Orbit, GaitError> {
+    let k = Constants::new(params);
+    let spec = orbit_spec(params, params.push_off);
     let l_guess = params.l0 - 0.7 * params.weight() / params.k;
     let control = Control {
         alpha: params.alpha0,
@@ -221,48 +220,91 @@ fn solve_with_guesses(
         d: Vector3::new(0.0, spec.lateral_ratio * l_guess, l_guess),
         w: Vector2::new(speed, 0.0),
     };
-    let mut last = None;
-    for guess in [paper, physical] {
-        match orbit::solve(k, spec, (&guess, &control), settings, tol) {
-            Ok(orbit) => return Ok(orbit),
-            Err(e) => last = Some(e),
+    orbit::solve(&k, &spec, (&paper, &control), settings, tol)
+        .or_else(|_| orbit::solve(&k, &spec, (&physical, &control), settings, tol))
+}
+
+/// The parameters a fraction λ of the way from `a` to `b` (the real ones; the
+/// switches are b's).
+fn blend(a: &Params, b: &Params, lambda: f64) -> Params {
+    let mix = |x: f64, y: f64| x + lambda * (y - x);
+    Params {
+        m: mix(a.m, b.m),
+        k: mix(a.k, b.k),
+        zeta: mix(a.zeta, b.zeta),
+        l0: mix(a.l0, b.l0),
+        r_foot: mix(a.r_foot, b.r_foot),
+        alpha0: mix(a.alpha0, b.alpha0),
+        f_step: mix(a.f_step, b.f_step),
+        theta0: mix(a.theta0, b.theta0),
+        phi0: mix(a.phi0, b.phi0),
+        theta_dot0: mix(a.theta_dot0, b.theta_dot0),
+        phi_dot0: mix(a.phi_dot0, b.phi_dot0),
+        g: mix(a.g, b.g),
+        ..*b
+    }
+}
+
+/// The periodic gait of `params`: solved directly, or else followed by continuation
+/// from the default walker's gait (whose solve always converges) to `params`, each
+/// solve starting from the last; the step in λ halves on a failure and grows after
+/// a success.
+fn find_orbit(params: &Params, settings: &Settings, tol: f64) -> Result<Orbit, GaitError> {
+    let first_error = match solve_direct(params, settings, tol) {
+        Ok(orbit) => return Ok(orbit),
+        Err(e) => e,
+    };
+    // Push-off stays on along the way; a target without it is solved at the end.
+    let start = Params {
+        push_off: true,
+        ..Params::default()
+    };
+    let mut orbit = solve_direct(&start, settings, tol)?;
+    let (mut lambda, mut step) = (0.0f64, 0.25f64);
+    while lambda < 1.0 {
+        let next = (lambda + step).min(1.0);
+        let p = Params {
+            push_off: true,
+            ..blend(&start, params, next)
+        };
+        let guess = Control {
+            alpha: p.alpha0,
+            ..orbit.control
+        };
+        match orbit::solve(
+            &Constants::new(&p),
+            &orbit_spec(&p, true),
+            (&orbit.apex, &guess),
+            settings,
+            tol,
+        ) {
+            Ok(o) => {
+                orbit = o;
+                lambda = next;
+                step = (1.5 * step).min(0.5);
+            }
+            Err(_) if step > 1.0 / 64.0 => step *= 0.5,
+            Err(_) => return Err(first_error),
         }
     }
-    Err(no_gait_message(
-        k,
-        params,
-        spec,
+    if params.push_off {
+        return Ok(orbit);
+    }
+    let spec = orbit_spec(params, false);
+    orbit::solve(
+        &Constants::new(params),
+        &spec,
+        (&orbit.apex, &orbit.control),
         settings,
         tol,
-        last.expect("tried at least one guess"),
-    ))
+    )
 }
 
 /// Finds which way f_step must move for a gait to exist, by trying the frequencies
 /// of ordinary walking, and says so.
-fn no_gait_message(
-    k: &Constants,
-    params: &Params,
-    spec: &OrbitSpec,
-    settings: &Settings,
-    tol: f64,
-    error: GaitError,
-) -> WalkerError {
-    let l_guess = params.l0 - 0.7 * params.weight() / params.k;
-    let works = |f: f64| {
-        let s = OrbitSpec { f_step: f, ..*spec };
-        let speed = 0.85 * 2.0 * params.l0 * params.alpha0.sin() * f;
-        let guess = Apex {
-            d: Vector3::new(0.0, spec.lateral_ratio * l_guess, l_guess),
-            w: Vector2::new(speed, 0.0),
-        };
-        let control = Control {
-            alpha: params.alpha0,
-            step_offset: 0.6 * l_guess * spec.lateral_ratio,
-            push_rate: 0.04,
-        };
-        orbit::solve(k, &s, (&guess, &control), settings, tol).is_ok()
-    };
+fn no_gait_message(params: &Params, settings: &Settings, tol: f64, error: GaitError) -> WalkerError {
+    // Direct solves only: a probe that needs continuation is not worth its time here.
+    let works = |f: f64| solve_direct(&Params { f_step: f, ..*params }, settings, tol).is_ok();
     let probes = [1.6, 1.8, 2.0, 2.2];
     let lower = probes.iter().any(|&f| f < params.f_step && works(f));
     let higher = probes.iter().any(|&f| f > params.f_step && works(f));

@@ -147,3 +147,34 @@ fn damping_without_push_off_has_no_periodic_gait() {
         other => panic!("expected NoGait, got {other:?}"),
     }
 }
+
+#[test]
+fn walkers_across_the_papers_parameter_range_all_find_their_gait_and_walk() {
+    // Corners of the paper's stiffness range (17.5–22.5 kN/m) with other damping,
+    // impact angles and step frequencies: each solves and walks 20 steps.
+    let mut solved = 0;
+    for k in [17_500.0, 22_500.0] {
+        for zeta in [0.02, 0.06] {
+            for alpha_deg in [21.0f64, 23.0] {
+                for f_step in [1.7, 2.1] {
+                    let params = Params {
+                        k,
+                        zeta,
+                        alpha0: alpha_deg.to_radians(),
+                        f_step,
+                        ..Params::default()
+                    };
+                    let mut walker = Walker::new(params).unwrap_or_else(|e| panic!("{params:?}: {e}"));
+                    let apexes = walk_apexes(&mut walker, 20);
+                    let period = (apexes[20].time - apexes[0].time) / 20.0;
+                    assert!(
+                        (period * f_step - 1.0).abs() < 1e-6,
+                        "{params:?}: step period {period}"
+                    );
+                    solved += 1;
+                }
+            }
+        }
+    }
+    assert_eq!(solved, 16);
+}
