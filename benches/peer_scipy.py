@@ -278,9 +278,8 @@ class Walker:
                 j = min(fired, key=lambda j: sol.t_events[j][0])
                 te = float(sol.t_events[j][0])
                 y = sol.y_events[j][0].tolist()
-                self.t = te
+                self.t, self.y = te, y
                 self.apply(armed[j][0], te, y)
-                self.y = y
                 events_seen.append((te, armed[j][0]))
             else:
                 self.t = t_end
@@ -316,7 +315,7 @@ def main():
     ap.add_argument("--sample-dt", type=float, default=1e-3)
     ap.add_argument("--rtol", type=float, default=1e-9)
     ap.add_argument("--atol", type=float, default=1e-12)
-    ap.add_argument("--repeat", type=int, default=3, help="timed walks (the median is reported)")
+    ap.add_argument("--repeat", type=int, default=10, help="timed walks (the median is reported)")
     ap.add_argument("--open-loop", action="store_true", help="no apex feedback (the orbit's control throughout)")
     ap.add_argument("--out", help="write the results as JSON here")
     args = ap.parse_args()
@@ -388,7 +387,8 @@ def main():
         with open(args.out, "w") as f:
             json.dump({
                 "rtol": args.rtol, "atol": args.atol, "feedback": feedback, "duration": args.duration,
-                "cpu_per_sim_second": per_s, "cpu_walks": cpu, "agreement_bw": agree,
+                "cpu_per_sim_second": per_s, "cpu_per_sim_second_min": min(cpu) / args.duration,
+                "cpu_walks": cpu, "agreement_bw": agree,
                 "accepted_steps_per_s": CountingDOP853.accepted / args.duration,
                 "rejected_steps_per_s": (CountingDOP853.attempts - CountingDOP853.accepted) / args.duration,
                 "rhs_per_s": stats["nfev"] / args.duration,

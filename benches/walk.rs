@@ -4,21 +4,80 @@
 //!   steps and the outputs are sampled at 1 kHz from its dense output.
 //! - `advance_1ms_x1000`: 1000 calls of `advance(1e-3, &deck)` with a deck input that
 //!   changes every call (a 2 Hz vertical mode, amplitude 1 mm), as in co-simulation.
+//! - `run_1s_100hz`: the same free run with outputs at 100 Hz: the integration itself.
 //! - `walker_new`: the initialisation (orbit solve + feedback design).
 //!
 //! The walkers of the first two are clones of a walker that has already walked 2 s,
 //! made in the (untimed) setup, so neither the orbit solve nor the first steps are
 //! timed; every iteration walks the same second from the same state.
 //!
-//! `cargo bench --bench walk` (or `bash benches/run.sh` for the scipy comparison).
+//! Each is measured twice: `cpu/...` in CPU time of the benchmarking thread
+//! (CLOCK_THREAD_CPUTIME_ID), the figure the targets are stated in and the one that
+//! other processes on this 2-core machine disturb least, and `wall/...` in
+//! criterion's usual wall-clock time.
+//!
+//! `cargo bench --bench walk` (or `bash benches/run.sh` for the scipy comparison);
+//! `cargo bench --bench walk -- cpu/` for the CPU-time half only.
 
 use std::f64::consts::PI;
 use std::hint::black_box;
 use std::time::Duration;
 
+use criterion::measurement::{Measurement, ValueFormatter, WallTime};
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use nalgebra::Vector3;
 use walker3d::{DeckInput, Outputs, Params, Walker};
+
+/// CPU time of the calling thread, ns (Linux `clock_gettime(CLOCK_THREAD_CPUTIME_ID)`;
+/// libc is linked by std on every Linux target).
+fn thread_cpu_ns() -> u64 {
+    #[repr(C)]
+    struct Timespec {
+        tv_sec: i64,
+        tv_nsec: i64,
+    }
+    extern "C" {
+        fn clock_gettime(clock: i32, ts: *mut Timespec) -> i32;
+    }
+    const CLOCK_THREAD_CPUTIME_ID: i32 = 3;
+    let mut ts = Timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: a valid clock id and a pointer to a live, properly laid out timespec.
+    let rc = unsafe { clock_gettime(CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    assert_eq!(rc, 0, "clock_gettime(CLOCK_THREAD_CPUTIME_ID) failed");
+    ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
+}
+
+/// Criterion measurement: CPU time of the benchmarking thread (criterion runs the
+/// routine on the thread that calls it), in ns like `WallTime`.
+struct CpuTime;
+
+impl Measurement for CpuTime {
+    type Intermediate = u64;
+    type Value = u64;
+    fn start(&self) -> u64 {
+        thread_cpu_ns()
+    }
+    fn end(&self, start: u64) -> u64 {
+        thread_cpu_ns() - start
+    }
+    fn add(&self, a: &u64, b: &u64) -> u64 {
+        a + b
+    }
+    fn zero(&self) -> u64 {
+        0
+    }
+    fn to_f64(&self, v: &u64) -> f64 {
+        *v as f64
+    }
+    fn formatter(&self) -> &dyn ValueFormatter {
+        // Nanoseconds, formatted as durations like the wall-clock measurement.
+        let wall: &'static WallTime = &WallTime;
+        wall.formatter()
+    }
+}
 
 /// Communication step of the co-simulation benchmark, s.
 const DT: f64 = 1e-3;
@@ -56,9 +115,10 @@ fn settled_on_deck() -> (Walker, Vec<DeckInput>) {
     (w, inputs)
 }
 
-fn benches(c: &mut Criterion) {
+fn benches<M: Measurement>(c: &mut Criterion<M>, clock: &str) {
     let free = settled_free();
-    c.bench_function("run_1s", |b| {
+    let mut group = c.benchmark_group(clock);
+    group.bench_function("run_1s", |b| {
         b.iter_batched(
             || free.clone(),
             |mut w| {
@@ -77,8 +137,23 @@ fn benches(c: &mut Criterion) {
         )
     });
 
+    // The same walk with outputs at 100 Hz: what the integration itself costs.
+    group.bench_function("run_1s_100hz", |b| {
+        b.iter_batched(
+            || free.clone(),
+            |mut w| {
+                let mut sum = 0.0;
+                w.run(1.0, 1e-2, &mut |o: &Outputs| sum += o.grf.z)
+                    .expect("walks");
+                black_box(sum);
+                w
+            },
+            BatchSize::SmallInput,
+        )
+    });
+
     let (on_deck, inputs) = settled_on_deck();
-    c.bench_function("advance_1ms_x1000", |b| {
+    group.bench_function("advance_1ms_x1000", |b| {
         b.iter_batched(
             || on_deck.clone(),
             |mut w| {
@@ -94,7 +169,6 @@ fn benches(c: &mut Criterion) {
         )
     });
 
-    let mut group = c.benchmark_group("init");
     group.sample_size(30);
     group.bench_function("walker_new", |b| {
         b.iter(|| Walker::new(black_box(Params::default())).expect("the default walker walks"))
@@ -102,12 +176,28 @@ fn benches(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group! {
-    name = walk;
-    config = Criterion::default()
-        .sample_size(50)
-        .warm_up_time(Duration::from_secs(2))
-        .measurement_time(Duration::from_secs(8));
-    targets = benches
+fn cpu(c: &mut Criterion<CpuTime>) {
+    benches(c, "cpu");
 }
-criterion_main!(walk);
+
+fn wall(c: &mut Criterion) {
+    benches(c, "wall");
+}
+
+fn config<M: Measurement>(c: Criterion<M>) -> Criterion<M> {
+    c.sample_size(50)
+        .warm_up_time(Duration::from_secs(2))
+        .measurement_time(Duration::from_secs(6))
+}
+
+criterion_group! {
+    name = cpu_time;
+    config = config(Criterion::default().with_measurement(CpuTime));
+    targets = cpu
+}
+criterion_group! {
+    name = wall_time;
+    config = config(Criterion::default());
+    targets = wall
+}
+criterion_main!(cpu_time, wall_time);

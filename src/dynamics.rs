@@ -15,6 +15,10 @@ use crate::params::Params;
 pub const N: usize = 13;
 pub type StateVec = [f64; N];
 
+/// The states the right-hand side reads (r, v and the feet); the energy integrals
+/// after them are quadratures that never feed back.
+pub const DYNAMIC: usize = 10;
+
 /// Index of each state in [`StateVec`].
 pub mod ix {
     pub const R: usize = 0;
@@ -153,15 +157,18 @@ pub fn leg_state(k: &Constants, y: &StateVec, leg: Leg, t: f64, support: &Suppor
     let c = Vector3::new(c_h.x, c_h.y, deck.height(t) + k.r_foot);
     let d = r - c;
     let length = d.norm();
-    let u = d / length;
+    // Two divisions: 1/l, and 1/(1 + R u_z / l), for l + R u_z = l (1 + R u_z / l) too.
+    let inv_length = 1.0 / length;
+    let u = d * inv_length;
     let w = com_velocity(y) - deck.velocity;
-    let ratio = k.r_foot / length;
-    let d_dot = (w + u * (ratio * w.z)) / (1.0 + ratio * u.z);
+    let ratio = k.r_foot * inv_length;
+    let inv_rolling = 1.0 / (1.0 + ratio * u.z);
+    let d_dot = (w + u * (ratio * w.z)) * inv_rolling;
     let length_rate = u.dot(&d_dot);
     let rest_length = support.rest_length(leg, t, k.l0);
     let force = k.k * (rest_length - length) - k.c * length_rate;
     let lever = d + Vector3::new(0.0, 0.0, k.r_foot);
-    let grf = lever * (force / (length + k.r_foot * u.z));
+    let grf = lever * (force * inv_length * inv_rolling);
     let slip = w - d_dot;
     LegState {
         d,

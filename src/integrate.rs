@@ -17,7 +17,7 @@ use std::sync::OnceLock;
 use differential_equations::tableau::ButcherTableau;
 
 use crate::deck::Deck;
-use crate::dynamics::{rhs, Constants, StateVec, N};
+use crate::dynamics::{rhs, Constants, StateVec, DYNAMIC, N};
 use crate::gait::{
     apply_event, armed_events, event_value, event_values, overdue_margin, Control, Fall, GaitEvent, Phase,
     MAX_EVENTS,
@@ -142,6 +142,8 @@ struct Tableau {
     exponent: f64,
     max_shrink: f64,
     max_growth: f64,
+    /// Below this error the step grows by max_growth: (0.9 / max_growth)^order.
+    tiny_error: f64,
 }
 
 impl Tableau {
@@ -185,6 +187,7 @@ fn dop853() -> &'static Tableau {
             exponent: 1.0 / 8.0,
             max_shrink: 3.0,
             max_growth: 6.0,
+            tiny_error: (0.9f64 / 6.0).powi(8),
         }
     })
 }
@@ -210,17 +213,19 @@ fn dopri5() -> &'static Tableau {
             exponent: 1.0 / 5.0,
             max_shrink: 5.0,
             max_growth: 10.0,
+            tiny_error: (0.9f64 / 10.0).powi(5),
         }
     })
 }
 
 /// x += h Σ_j w_j k_j over the stages with a non-zero weight.
 #[inline(always)]
-fn axpy_stages(x: &mut StateVec, h: f64, weights: &[f64], k: &[StateVec; 16]) {
+/// (on the first M states).
+fn axpy_stages<const M: usize>(x: &mut StateVec, h: f64, weights: &[f64], k: &[StateVec; 16]) {
     for (w, kj) in weights.iter().zip(k) {
         if *w != 0.0 {
             let hw = h * w;
-            for (xn, kn) in x.iter_mut().zip(kj) {
+            for (xn, kn) in x[..M].iter_mut().zip(&kj[..M]) {
                 *xn += hw * kn;
             }
         }
@@ -269,8 +274,9 @@ impl<'a, F: Fn(f64, &StateVec, &mut StateVec)> Stepper<'a, F> {
     }
 
     fn stage(&mut self, i: usize, h: f64) {
+        // The stages need only the states the right-hand side reads.
         let mut ys = self.y;
-        axpy_stages(&mut ys, h, &self.tab.a[i][..i], &self.k);
+        axpy_stages::<DYNAMIC>(&mut ys, h, &self.tab.a[i][..i], &self.k);
         let (t, f) = (self.t + self.tab.c[i] * h, &self.f);
         f(t, &ys, &mut self.k[i]);
     }
@@ -284,7 +290,7 @@ impl<'a, F: Fn(f64, &StateVec, &mut StateVec)> Stepper<'a, F> {
             self.stage(i, h);
         }
         let mut y1 = self.y;
-        axpy_stages(&mut y1, h, &tab.b[..stages], &self.k);
+        axpy_stages::<N>(&mut y1, h, &tab.b[..stages], &self.k);
         let mut f1 = [0.0; N];
         if tab.error_uses_end {
             (self.f)(self.t + h, &y1, &mut f1);
@@ -292,13 +298,15 @@ impl<'a, F: Fn(f64, &StateVec, &mut StateVec)> Stepper<'a, F> {
         }
         let error_stages = stages + usize::from(tab.error_uses_end);
         let mut e5 = [0.0; N];
-        axpy_stages(&mut e5, 1.0, &tab.err5[..error_stages], &self.k);
+        axpy_stages::<DYNAMIC>(&mut e5, 1.0, &tab.err5[..error_stages], &self.k);
         let mut e3 = [0.0; N];
         if tab.dense_rows > 1 {
-            axpy_stages(&mut e3, 1.0, &tab.err3[..error_stages], &self.k);
+            axpy_stages::<DYNAMIC>(&mut e3, 1.0, &tab.err3[..error_stages], &self.k);
         }
+        // The error is controlled on the dynamic states; the energy integrals are
+        // quadratures of them with the same weights.
         let (mut err5, mut err3) = (0.0, 0.0);
-        for n in 0..N {
+        for n in 0..DYNAMIC {
             let scale = self.atol + self.rtol * self.y[n].abs().max(y1[n].abs());
             err5 += (e5[n] / scale).powi(2);
             err3 += (e3[n] / scale).powi(2);
@@ -308,9 +316,14 @@ impl<'a, F: Fn(f64, &StateVec, &mut StateVec)> Stepper<'a, F> {
         if deno <= 0.0 {
             deno = 1.0;
         }
-        let err = h.abs() * err5 * (1.0 / (deno * N as f64)).sqrt();
+        let err = h.abs() * err5 * (1.0 / (deno * DYNAMIC as f64)).sqrt();
         // Hairer's controller: safety 0.9, bounded growth and shrink.
-        let fac = (err.powf(tab.exponent) / 0.9).clamp(1.0 / tab.max_growth, tab.max_shrink);
+        // A tiny error grows the step by the most allowed: no power needed.
+        let fac = if err < tab.tiny_error {
+            1.0 / tab.max_growth
+        } else {
+            (err.powf(tab.exponent) / 0.9).clamp(1.0 / tab.max_growth, tab.max_shrink)
+        };
         let h_next = (h / fac).min(H_MAX);
         if err > 1.0 || !err.is_finite() {
             let h_next = if err.is_finite() {

@@ -35,9 +35,11 @@ fn force_difference_bw(a: &Outputs, b: &Outputs, weight: f64) -> f64 {
 #[test]
 fn outputs_do_not_depend_on_the_communication_step() {
     let weight = Params::default().weight();
-    let fine = sampled(1e-4, 1e-2, 5.0);
-    let mid = sampled(1e-3, 1e-2, 5.0);
-    let coarse = sampled(1e-2, 1e-2, 5.0);
+    // 4.9 s: at 1.8 Hz the ninth apex falls on t = 5 s itself, where the step count
+    // would depend on rounding.
+    let fine = sampled(1e-4, 1e-2, 4.9);
+    let mid = sampled(1e-3, 1e-2, 4.9);
+    let coarse = sampled(1e-2, 1e-2, 4.9);
     let mut worst = 0.0f64;
     for ((a, b), c) in fine.iter().zip(&mid).zip(&coarse) {
         assert!((a.time - c.time).abs() < 1e-9 && (b.time - c.time).abs() < 1e-9);
