@@ -182,24 +182,41 @@ pub fn leg_state(k: &Constants, y: &StateVec, leg: Leg, t: f64, support: &Suppor
     }
 }
 
+/// The kinematics of each leg in contact (`None` for a leg in the air).
+pub type Legs = [Option<LegState>; 2];
+
+pub fn legs(k: &Constants, t: f64, y: &StateVec, support: &Support, deck: &Deck) -> Legs {
+    let state = |leg: Leg| support.contact[leg.index()].then(|| leg_state(k, y, leg, t, support, deck));
+    [state(Leg::Left), state(Leg::Right)]
+}
+
 /// The right-hand side ẏ = f(t, y) for the given support.
 pub fn rhs(k: &Constants, t: f64, y: &StateVec, support: &Support, deck: &Deck, dy: &mut StateVec) {
+    rhs_of_legs(k, y, support, &legs(k, t, y, support, deck), deck, dy);
+}
+
+/// The right-hand side from the legs' kinematics at (t, y).
+pub fn rhs_of_legs(
+    k: &Constants,
+    y: &StateVec,
+    support: &Support,
+    legs: &Legs,
+    deck: &Deck,
+    dy: &mut StateVec,
+) {
     let mut total = Vector3::zeros();
     let mut damper_power = 0.0;
     let mut push_power = 0.0;
-    dy[ix::FOOT[0]] = 0.0;
-    dy[ix::FOOT[0] + 1] = 0.0;
-    dy[ix::FOOT[1]] = 0.0;
-    dy[ix::FOOT[1] + 1] = 0.0;
     for leg in Leg::BOTH {
-        if !support.contact[leg.index()] {
+        let i = ix::FOOT[leg.index()];
+        let Some(s) = &legs[leg.index()] else {
+            dy[i] = 0.0;
+            dy[i + 1] = 0.0;
             continue;
-        }
-        let s = leg_state(k, y, leg, t, support, deck);
+        };
         total += s.grf;
         damper_power += k.c * s.length_rate * s.length_rate;
         push_power += k.k * (s.rest_length - s.length) * support.rest_length_rate(leg);
-        let i = ix::FOOT[leg.index()];
         dy[i] = s.foot_velocity.x;
         dy[i + 1] = s.foot_velocity.y;
     }

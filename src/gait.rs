@@ -6,7 +6,7 @@ use nalgebra::Vector2;
 
 use crate::deck::Deck;
 use crate::dynamics::{
-    com, com_velocity, ix, leg_state, set_foot, Constants, Leg, LegState, StateVec, Support,
+    self, com, com_velocity, ix, leg_state, set_foot, Constants, Leg, Legs, StateVec, Support,
 };
 
 /// What the per-step controller sets for the coming half cycle. On the periodic
@@ -128,34 +128,49 @@ pub fn event_value(
     deck: &Deck,
 ) -> f64 {
     let mut out = [0.0; MAX_EVENTS];
-    event_values(&[event], k, t, y, phase, control, deck, &mut out);
+    let legs = dynamics::legs(k, t, y, &phase.support, deck);
+    event_values(
+        &[event],
+        k,
+        t,
+        y,
+        &legs,
+        touchdown_height(k, control),
+        deck,
+        &mut out,
+    );
     out[0]
 }
 
-/// Every armed event's function at one instant, each contact leg's kinematics
-/// computed once (its liftoff and collapse functions share them).
+/// Height of the CoM above the foot centre at which the swing leg lands, l0 cos α.
+pub fn touchdown_height(k: &Constants, control: &Control) -> f64 {
+    k.l0 * control.alpha.cos()
+}
+
+/// Every armed event's function at one instant, from the legs' kinematics there
+/// and the touchdown height ([`touchdown_height`]).
 #[allow(clippy::too_many_arguments)]
 pub fn event_values(
     events: &[GaitEvent],
     k: &Constants,
     t: f64,
     y: &StateVec,
-    phase: &Phase,
-    control: &Control,
+    legs: &Legs,
+    touchdown_height: f64,
     deck: &Deck,
     out: &mut [f64; MAX_EVENTS],
 ) {
-    let mut legs: [Option<LegState>; 2] = [None, None];
-    let mut leg =
-        |leg: Leg| *legs[leg.index()].get_or_insert_with(|| leg_state(k, y, leg, t, &phase.support, deck));
+    let leg = |l: Leg| {
+        legs[l.index()]
+            .as_ref()
+            .expect("an armed liftoff or collapse has its leg down")
+    };
     for (value, &event) in out.iter_mut().zip(events) {
         *value = match event {
             GaitEvent::Liftoff(l) => leg(l).force,
             GaitEvent::Fall(Fall::LegCollapsed(l)) => leg(l).length - COLLAPSE_FRACTION * k.l0,
             GaitEvent::Fall(Fall::ComBelowFeet) => y[ix::R + 2] - (deck.height(t) + k.r_foot),
-            GaitEvent::Touchdown(_) => {
-                y[ix::R + 2] - k.l0 * control.alpha.cos() - (deck.height(t) + k.r_foot)
-            }
+            GaitEvent::Touchdown(_) => y[ix::R + 2] - touchdown_height - (deck.height(t) + k.r_foot),
             GaitEvent::Apex(_) => y[ix::V + 2] - deck.velocity.z,
             // Not a crossing: found by counting events (integrate::Burst).
             GaitEvent::Fall(Fall::LostFooting) => 1.0,

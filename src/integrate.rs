@@ -17,10 +17,10 @@ use std::sync::OnceLock;
 use differential_equations::tableau::ButcherTableau;
 
 use crate::deck::Deck;
-use crate::dynamics::{rhs, Constants, StateVec, DYNAMIC, N};
+use crate::dynamics::{self, rhs, rhs_of_legs, Constants, StateVec, Support, DYNAMIC, N};
 use crate::gait::{
-    apply_event, armed_events, event_value, event_values, overdue_margin, Control, Fall, GaitEvent, Phase,
-    MAX_EVENTS,
+    apply_event, armed_events, event_value, event_values, overdue_margin, touchdown_height, Control, Fall,
+    GaitEvent, Phase, MAX_EVENTS,
 };
 
 /// Everything that determines the walker's future: plain data, `Copy`.
@@ -236,7 +236,7 @@ fn axpy_stages<const M: usize>(x: &mut StateVec, h: f64, weights: &[f64], k: &[S
 const SHORT_SPAN: f64 = 2.5e-3;
 
 /// One Runge–Kutta integrator over a fixed right-hand side, from (t, y).
-struct Stepper<'a, F: Fn(f64, &StateVec, &mut StateVec)> {
+struct Stepper<'a, F: System> {
     f: F,
     tab: &'a Tableau,
     rtol: f64,
@@ -251,13 +251,58 @@ struct Stepper<'a, F: Fn(f64, &StateVec, &mut StateVec)> {
     y_prev: StateVec,
     h_prev: f64,
     dense: Option<[StateVec; 8]>,
+    /// The armed events' functions at the start, and at the end of the last accepted
+    /// step (computed with the derivatives there, from the same leg kinematics).
+    g0: [f64; MAX_EVENTS],
+    g1: [f64; MAX_EVENTS],
 }
 
-impl<'a, F: Fn(f64, &StateVec, &mut StateVec)> Stepper<'a, F> {
+/// A right-hand side for [`Stepper`], with the event functions evaluated alongside
+/// the derivative at the ends of a step.
+trait System {
+    fn derivative(&self, t: f64, y: &StateVec, dy: &mut StateVec);
+    fn derivative_and_events(&self, t: f64, y: &StateVec, dy: &mut StateVec, _g: &mut [f64; MAX_EVENTS]) {
+        self.derivative(t, y, dy);
+    }
+}
+
+/// The walker in one phase, on one deck motion, with its armed events.
+struct Walk<'a> {
+    k: &'a Constants,
+    support: Support,
+    deck: &'a Deck,
+    events: &'a [GaitEvent],
+    touchdown_height: f64,
+}
+
+impl System for Walk<'_> {
+    fn derivative(&self, t: f64, y: &StateVec, dy: &mut StateVec) {
+        rhs(self.k, t, y, &self.support, self.deck, dy);
+    }
+    fn derivative_and_events(&self, t: f64, y: &StateVec, dy: &mut StateVec, g: &mut [f64; MAX_EVENTS]) {
+        let legs = dynamics::legs(self.k, t, y, &self.support, self.deck);
+        rhs_of_legs(self.k, y, &self.support, &legs, self.deck, dy);
+        event_values(
+            self.events,
+            self.k,
+            t,
+            y,
+            &legs,
+            self.touchdown_height,
+            self.deck,
+            g,
+        );
+    }
+}
+
+impl<'a, F: System> Stepper<'a, F> {
     fn new(f: F, tab: &'a Tableau, settings: &Settings, t: f64, y: StateVec) -> Self {
         let mut f0 = [0.0; N];
-        f(t, &y, &mut f0);
+        let mut g0 = [0.0; MAX_EVENTS];
+        f.derivative_and_events(t, &y, &mut f0, &mut g0);
         Self {
+            g0,
+            g1: g0,
             f,
             tab,
             rtol: settings.rtol,
@@ -277,8 +322,8 @@ impl<'a, F: Fn(f64, &StateVec, &mut StateVec)> Stepper<'a, F> {
         // The stages need only the states the right-hand side reads.
         let mut ys = self.y;
         axpy_stages::<DYNAMIC>(&mut ys, h, &self.tab.a[i][..i], &self.k);
-        let (t, f) = (self.t + self.tab.c[i] * h, &self.f);
-        f(t, &ys, &mut self.k[i]);
+        let t = self.t + self.tab.c[i] * h;
+        self.f.derivative(t, &ys, &mut self.k[i]);
     }
 
     /// Tries a step of size h; returns whether it was accepted and the next step size.
@@ -292,8 +337,9 @@ impl<'a, F: Fn(f64, &StateVec, &mut StateVec)> Stepper<'a, F> {
         let mut y1 = self.y;
         axpy_stages::<N>(&mut y1, h, &tab.b[..stages], &self.k);
         let mut f1 = [0.0; N];
+        let mut g1 = [0.0; MAX_EVENTS];
         if tab.error_uses_end {
-            (self.f)(self.t + h, &y1, &mut f1);
+            self.f.derivative_and_events(self.t + h, &y1, &mut f1, &mut g1);
             self.k[end] = f1;
         }
         let error_stages = stages + usize::from(tab.error_uses_end);
@@ -334,9 +380,10 @@ impl<'a, F: Fn(f64, &StateVec, &mut StateVec)> Stepper<'a, F> {
             return (false, h_next);
         }
         if !tab.error_uses_end {
-            (self.f)(self.t + h, &y1, &mut f1);
+            self.f.derivative_and_events(self.t + h, &y1, &mut f1, &mut g1);
             self.k[end] = f1;
         }
+        self.g1 = g1;
         self.t_prev = self.t;
         self.y_prev = self.y;
         self.h_prev = h;
@@ -414,8 +461,6 @@ pub fn advance(
     settings: &Settings,
     observer: &mut dyn Observer,
 ) -> Result<Reached, IntegrationError> {
-    let mut g_prev = [0.0; MAX_EVENTS];
-    let mut g_new = [0.0; MAX_EVENTS];
     let mut burst = Burst {
         t: f64::NEG_INFINITY,
         count: 0,
@@ -424,17 +469,20 @@ pub fn advance(
         let (events, n) = armed_events(&core.phase);
         let events = &events[..n];
         let support = core.phase.support;
-        let f = |t: f64, y: &StateVec, dy: &mut StateVec| rhs(k, t, y, &support, deck, dy);
-        event_values(
-            events,
+        let walk = Walk {
             k,
-            core.t,
-            &core.y,
-            &core.phase,
-            &core.control,
+            support,
             deck,
-            &mut g_prev,
-        );
+            events,
+            touchdown_height: touchdown_height(k, &core.control),
+        };
+        let tab = if t_end - core.t <= SHORT_SPAN {
+            dopri5()
+        } else {
+            dop853()
+        };
+        let mut stepper = Stepper::new(walk, tab, settings, core.t, core.y);
+        let mut g_prev = stepper.g0;
         // An armed event already past its threshold (the inputs jumped) fires now.
         if let Some(i) = (0..n).find(|&i| g_prev[i] < -overdue_margin(events[i], k)) {
             match fire(&mut burst, core, k, deck, events[i], observer)? {
@@ -442,12 +490,6 @@ pub fn advance(
                 None => continue,
             }
         }
-        let tab = if t_end - core.t <= SHORT_SPAN {
-            dopri5()
-        } else {
-            dop853()
-        };
-        let mut stepper = Stepper::new(f, tab, settings, core.t, core.y);
         let mut rejects = 0;
         loop {
             let t0 = stepper.t;
@@ -469,7 +511,7 @@ pub fn advance(
             rejects = 0;
             core.h = if clipped { core.h.min(h_next) } else { h_next };
             let (t1, y1) = (stepper.t, stepper.y);
-            event_values(events, k, t1, &y1, &core.phase, &core.control, deck, &mut g_new);
+            let g_new = stepper.g1;
             // The earliest event that fired in this step, located on the dense output.
             let mut hit: Option<(f64, usize)> = None;
             for i in 0..n {
@@ -612,10 +654,13 @@ mod tests {
     use super::*;
 
     /// ẍ = −ω² x in the first two states; the rest stay still.
-    fn oscillator(_t: f64, y: &StateVec, dy: &mut StateVec) {
-        *dy = [0.0; N];
-        dy[0] = y[1];
-        dy[1] = -250.0 * y[0];
+    struct Oscillator;
+    impl System for Oscillator {
+        fn derivative(&self, _t: f64, y: &StateVec, dy: &mut StateVec) {
+            *dy = [0.0; N];
+            dy[0] = y[1];
+            dy[1] = -250.0 * y[0];
+        }
     }
 
     #[test]
@@ -631,7 +676,7 @@ mod tests {
             };
             let mut y0 = [0.0; N];
             y0[0] = 1.0;
-            let mut stepper = Stepper::new(oscillator, tab, &settings, 0.0, y0);
+            let mut stepper = Stepper::new(Oscillator, tab, &settings, 0.0, y0);
             let (mut h, mut end_error, mut dense_error) = (1e-3, 0.0f64, 0.0f64);
             while stepper.t < 5.0 {
                 let t0 = stepper.t;
