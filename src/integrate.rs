@@ -232,6 +232,41 @@ fn axpy_stages<const M: usize>(x: &mut StateVec, h: f64, weights: &[f64], k: &[S
     }
 }
 
+/// DOPRI5's coefficients (Dormand & Prince 1980), the same numbers as the crate's
+/// tableau (a unit test compares them).
+mod dopri5_coefficients {
+    pub const C2: f64 = 0.2;
+    pub const C3: f64 = 0.3;
+    pub const C4: f64 = 0.8;
+    pub const C5: f64 = 8.0 / 9.0;
+    pub const A21: f64 = 0.2;
+    pub const A31: f64 = 3.0 / 40.0;
+    pub const A32: f64 = 9.0 / 40.0;
+    pub const A41: f64 = 44.0 / 45.0;
+    pub const A42: f64 = -56.0 / 15.0;
+    pub const A43: f64 = 32.0 / 9.0;
+    pub const A51: f64 = 19372.0 / 6561.0;
+    pub const A52: f64 = -25360.0 / 2187.0;
+    pub const A53: f64 = 64448.0 / 6561.0;
+    pub const A54: f64 = -212.0 / 729.0;
+    pub const A61: f64 = 9017.0 / 3168.0;
+    pub const A62: f64 = -355.0 / 33.0;
+    pub const A63: f64 = 46732.0 / 5247.0;
+    pub const A64: f64 = 49.0 / 176.0;
+    pub const A65: f64 = -5103.0 / 18656.0;
+    pub const B1: f64 = 35.0 / 384.0;
+    pub const B3: f64 = 500.0 / 1113.0;
+    pub const B4: f64 = 125.0 / 192.0;
+    pub const B5: f64 = -2187.0 / 6784.0;
+    pub const B6: f64 = 11.0 / 84.0;
+    pub const E1: f64 = 71.0 / 57600.0;
+    pub const E3: f64 = -71.0 / 16695.0;
+    pub const E4: f64 = 71.0 / 1920.0;
+    pub const E5: f64 = -17253.0 / 339200.0;
+    pub const E6: f64 = 22.0 / 525.0;
+    pub const E7: f64 = -1.0 / 40.0;
+}
+
 /// A call shorter than this is integrated with DOPRI5, a longer one with DOP853, s.
 const SHORT_SPAN: f64 = 2.5e-3;
 
@@ -329,34 +364,16 @@ impl<'a, F: System> Stepper<'a, F> {
     /// Tries a step of size h; returns whether it was accepted and the next step size.
     fn step(&mut self, h: f64) -> (bool, f64) {
         let tab = self.tab;
-        let (stages, end) = (tab.stages, tab.end_stage());
-        self.k[0] = self.f0;
-        for i in 1..stages {
-            self.stage(i, h);
-        }
-        let mut y1 = self.y;
-        axpy_stages::<N>(&mut y1, h, &tab.b[..stages], &self.k);
+        let end = tab.end_stage();
         let mut f1 = [0.0; N];
         let mut g1 = [0.0; MAX_EVENTS];
-        if tab.error_uses_end {
-            self.f.derivative_and_events(self.t + h, &y1, &mut f1, &mut g1);
-            self.k[end] = f1;
-        }
-        let error_stages = stages + usize::from(tab.error_uses_end);
-        let mut e5 = [0.0; N];
-        axpy_stages::<DYNAMIC>(&mut e5, 1.0, &tab.err5[..error_stages], &self.k);
-        let mut e3 = [0.0; N];
-        if tab.dense_rows > 1 {
-            axpy_stages::<DYNAMIC>(&mut e3, 1.0, &tab.err3[..error_stages], &self.k);
-        }
-        // The error is controlled on the dynamic states; the energy integrals are
-        // quadratures of them with the same weights.
-        let (mut err5, mut err3) = (0.0, 0.0);
-        for n in 0..DYNAMIC {
-            let scale = self.atol + self.rtol * self.y[n].abs().max(y1[n].abs());
-            err5 += (e5[n] / scale).powi(2);
-            err3 += (e3[n] / scale).powi(2);
-        }
+        self.k[0] = self.f0;
+        let (y1, err5, err3) = if tab.error_uses_end {
+            let (y1, err5) = self.dopri5_stages(h, &mut f1, &mut g1);
+            (y1, err5, 0.0)
+        } else {
+            self.general_stages(h)
+        };
         // Hairer's norm (for DOPRI5, whose err3 is 0, the RMS of the 5th-order estimate).
         let mut deno = err5 + 0.01 * err3;
         if deno <= 0.0 {
@@ -392,6 +409,65 @@ impl<'a, F: System> Stepper<'a, F> {
         self.f0 = f1;
         self.dense = None;
         (true, h_next)
+    }
+
+    /// Stages, new solution and error sums (5th- and 3rd-order) of a tableau whose
+    /// error estimate does not use the end derivative (DOP853).
+    fn general_stages(&mut self, h: f64) -> (StateVec, f64, f64) {
+        let tab = self.tab;
+        let stages = tab.stages;
+        for i in 1..stages {
+            self.stage(i, h);
+        }
+        let mut y1 = self.y;
+        axpy_stages::<N>(&mut y1, h, &tab.b[..stages], &self.k);
+        let (mut e5, mut e3) = ([0.0; N], [0.0; N]);
+        axpy_stages::<DYNAMIC>(&mut e5, 1.0, &tab.err5[..stages], &self.k);
+        axpy_stages::<DYNAMIC>(&mut e3, 1.0, &tab.err3[..stages], &self.k);
+        let (mut err5, mut err3) = (0.0, 0.0);
+        for n in 0..DYNAMIC {
+            let scale = self.atol + self.rtol * self.y[n].abs().max(y1[n].abs());
+            err5 += (e5[n] / scale).powi(2);
+            err3 += (e3[n] / scale).powi(2);
+        }
+        (y1, err5, err3)
+    }
+
+    /// DOPRI5's stages written out with its coefficients as constants (the call of
+    /// every co-simulation step; the general loop costs twice as much here), the end
+    /// derivative and events, and the error sum.
+    fn dopri5_stages(&mut self, h: f64, f1: &mut StateVec, g1: &mut [f64; MAX_EVENTS]) -> (StateVec, f64) {
+        use dopri5_coefficients::*;
+        let (t, y) = (self.t, self.y);
+        let k = &mut self.k;
+        let f = &self.f;
+        let mut ys = y;
+        macro_rules! stage {
+            ($i:expr, $c:expr, [$($a:expr => $j:expr),+]) => {
+                for n in 0..DYNAMIC {
+                    ys[n] = y[n] + h * (0.0 $(+ $a * k[$j][n])+);
+                }
+                f.derivative(t + $c * h, &ys, &mut k[$i]);
+            };
+        }
+        stage!(1, C2, [A21 => 0]);
+        stage!(2, C3, [A31 => 0, A32 => 1]);
+        stage!(3, C4, [A41 => 0, A42 => 1, A43 => 2]);
+        stage!(4, C5, [A51 => 0, A52 => 1, A53 => 2, A54 => 3]);
+        stage!(5, 1.0, [A61 => 0, A62 => 1, A63 => 2, A64 => 3, A65 => 4]);
+        let mut y1 = y;
+        for n in 0..N {
+            y1[n] = y[n] + h * (B1 * k[0][n] + B3 * k[2][n] + B4 * k[3][n] + B5 * k[4][n] + B6 * k[5][n]);
+        }
+        f.derivative_and_events(t + h, &y1, f1, g1);
+        k[6] = *f1;
+        let mut err5 = 0.0;
+        for n in 0..DYNAMIC {
+            let e = E1 * k[0][n] + E3 * k[2][n] + E4 * k[3][n] + E5 * k[4][n] + E6 * k[5][n] + E7 * k[6][n];
+            let scale = self.atol + self.rtol * y[n].abs().max(y1[n].abs());
+            err5 += (e / scale).powi(2);
+        }
+        (y1, err5)
     }
 
     /// Coefficients of the last step's interpolant (DOP853: three more stages, once).
@@ -700,6 +776,25 @@ mod tests {
                 "rtol {rtol}: dense {dense_error:.2e} vs {end_error:.2e}"
             );
         }
+    }
+
+    #[test]
+    fn written_out_dopri5_coefficients_are_the_tableau_s() {
+        use dopri5_coefficients::*;
+        let t = dopri5();
+        let a = [
+            [A21, 0.0, 0.0, 0.0, 0.0],
+            [A31, A32, 0.0, 0.0, 0.0],
+            [A41, A42, A43, 0.0, 0.0],
+            [A51, A52, A53, A54, 0.0],
+            [A61, A62, A63, A64, A65],
+        ];
+        for (i, row) in a.iter().enumerate() {
+            assert_eq!(&t.a[i + 1][..5], row, "row {}", i + 2);
+        }
+        assert_eq!(&t.c[1..5], &[C2, C3, C4, C5]);
+        assert_eq!(&t.b[..6], &[B1, 0.0, B3, B4, B5, B6]);
+        assert_eq!(&t.err5[..7], &[E1, 0.0, E3, E4, E5, E6, E7]);
     }
 
     #[test]
