@@ -19,7 +19,12 @@ pub fn leg_angles(d: &Vector3<f64>) -> (f64, f64) {
     } else {
         (d.y / d.x).atan()
     };
-    let theta = horizontal.atan2(d.z);
+    // A leg in contact points up from its foot (d_z > 0): atan suffices.
+    let theta = if d.z > 0.0 {
+        (horizontal / d.z).atan()
+    } else {
+        horizontal.atan2(d.z)
+    };
     (if d.x < 0.0 { -theta } else { theta }, phi)
 }
 

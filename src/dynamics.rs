@@ -240,7 +240,12 @@ pub fn leg_length(k: &Constants, y: &StateVec, leg: Leg, t: f64, deck: &Deck) ->
 /// Mechanical energy ½ m |v|² + m g r_z + Σ ½ k (l − L)² over the legs in contact, J.
 pub fn mechanical_energy(k: &Constants, t: f64, y: &StateVec, support: &Support, deck: &Deck) -> f64 {
     let v = com_velocity(y);
-    let mut e = 0.5 * k.m * v.norm_squared() + k.m * k.g * y[ix::R + 2];
+    0.5 * k.m * v.norm_squared() + k.m * k.g * y[ix::R + 2] + spring_energy(k, t, y, support, deck)
+}
+
+/// Σ ½ k (l − L)² over the legs in contact, J.
+pub fn spring_energy(k: &Constants, t: f64, y: &StateVec, support: &Support, deck: &Deck) -> f64 {
+    let mut e = 0.0;
     for leg in Leg::BOTH {
         if support.contact[leg.index()] {
             let stretch = leg_length(k, y, leg, t, deck) - support.rest_length(leg, t, k.l0);

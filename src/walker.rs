@@ -608,9 +608,11 @@ impl Walker {
         // the loaded feet at once: that is work of the deck on the walker too.
         let held = self.walker_deck(&self.state.deck, self.state.held_since);
         let core = &mut self.state.core;
-        let jump = dynamics::mechanical_energy(&self.k, core.t, &core.y, &core.phase.support, &deck)
-            - dynamics::mechanical_energy(&self.k, core.t, &core.y, &core.phase.support, &held);
-        core.y[ix::DECK_WORK] += jump;
+        if deck.height(core.t) != held.height(core.t) {
+            let jump = dynamics::spring_energy(&self.k, core.t, &core.y, &core.phase.support, &deck)
+                - dynamics::spring_energy(&self.k, core.t, &core.y, &core.phase.support, &held);
+            core.y[ix::DECK_WORK] += jump;
+        }
         self.state.held_since = self.state.time;
         let mut watch = Watch {
             gait: &self.gait,
