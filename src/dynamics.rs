@@ -192,7 +192,10 @@ pub fn legs(k: &Constants, t: f64, y: &StateVec, support: &Support, deck: &Deck)
 
 /// The right-hand side ẏ = f(t, y) for the given support.
 pub fn rhs(k: &Constants, t: f64, y: &StateVec, support: &Support, deck: &Deck, dy: &mut StateVec) {
-    rhs_of_legs(k, y, support, &legs(k, t, y, support, deck), deck, dy);
+    // Each leg's kinematics used as computed (not gathered first, as `legs` does).
+    rhs_from(k, y, support, deck, dy, |leg| {
+        support.contact[leg.index()].then(|| leg_state(k, y, leg, t, support, deck))
+    });
 }
 
 /// The right-hand side from the legs' kinematics at (t, y).
@@ -204,12 +207,24 @@ pub fn rhs_of_legs(
     deck: &Deck,
     dy: &mut StateVec,
 ) {
+    rhs_from(k, y, support, deck, dy, |leg| legs[leg.index()]);
+}
+
+#[inline(always)]
+fn rhs_from(
+    k: &Constants,
+    y: &StateVec,
+    support: &Support,
+    deck: &Deck,
+    dy: &mut StateVec,
+    leg_of: impl Fn(Leg) -> Option<LegState>,
+) {
     let mut total = Vector3::zeros();
     let mut damper_power = 0.0;
     let mut push_power = 0.0;
     for leg in Leg::BOTH {
         let i = ix::FOOT[leg.index()];
-        let Some(s) = &legs[leg.index()] else {
+        let Some(s) = leg_of(leg) else {
             dy[i] = 0.0;
             dy[i + 1] = 0.0;
             continue;

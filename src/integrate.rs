@@ -361,10 +361,10 @@ impl<'a, F: System> Stepper<'a, F> {
         self.f.derivative(t, &ys, &mut self.k[i]);
     }
 
-    /// Tries a step of size h; returns whether it was accepted and the next step size.
-    fn step(&mut self, h: f64) -> (bool, f64) {
+    /// Tries a step of size h (`clipped`: cut short to end the call); returns whether
+    /// it was accepted and the next step size (NaN: keep the caller's).
+    fn step(&mut self, h: f64, clipped: bool) -> (bool, f64) {
         let tab = self.tab;
-        let end = tab.end_stage();
         let mut f1 = [0.0; N];
         let mut g1 = [0.0; MAX_EVENTS];
         self.k[0] = self.f0;
@@ -382,6 +382,11 @@ impl<'a, F: System> Stepper<'a, F> {
         let err = h.abs() * err5 * (1.0 / (deno * DYNAMIC as f64)).sqrt();
         // Hairer's controller: safety 0.9, bounded growth and shrink.
         // A tiny error grows the step by the most allowed: no power needed.
+        // A step cut short to end the call, and accepted, says nothing new about the
+        // step size: the caller keeps its own (NaN here).
+        if clipped && err <= 1.0 {
+            return self.accept(h, y1, f1, g1, f64::NAN);
+        }
         let fac = if err < tab.tiny_error {
             1.0 / tab.max_growth
         } else {
@@ -396,9 +401,22 @@ impl<'a, F: System> Stepper<'a, F> {
             };
             return (false, h_next);
         }
-        if !tab.error_uses_end {
+        self.accept(h, y1, f1, g1, h_next)
+    }
+
+    /// Takes the step: the end derivative (if the error estimate did not need it
+    /// already) and events, and the new start.
+    fn accept(
+        &mut self,
+        h: f64,
+        y1: StateVec,
+        mut f1: StateVec,
+        mut g1: [f64; MAX_EVENTS],
+        h_next: f64,
+    ) -> (bool, f64) {
+        if !self.tab.error_uses_end {
             self.f.derivative_and_events(self.t + h, &y1, &mut f1, &mut g1);
-            self.k[end] = f1;
+            self.k[self.tab.end_stage()] = f1;
         }
         self.g1 = g1;
         self.t_prev = self.t;
@@ -572,7 +590,7 @@ pub fn advance(
             let remaining = t_end - t0;
             let clipped = core.h >= remaining;
             let h = core.h.min(remaining);
-            let (accepted, h_next) = stepper.step(h);
+            let (accepted, h_next) = stepper.step(h, clipped);
             if !accepted {
                 rejects += 1;
                 if rejects > 50 || h_next < 1e-14 * t0.abs().max(1.0) {
@@ -756,7 +774,7 @@ mod tests {
             let (mut h, mut end_error, mut dense_error) = (1e-3, 0.0f64, 0.0f64);
             while stepper.t < 5.0 {
                 let t0 = stepper.t;
-                let (accepted, next) = stepper.step(h);
+                let (accepted, next) = stepper.step(h, false);
                 h = next;
                 if !accepted {
                     continue;
