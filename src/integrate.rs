@@ -568,7 +568,12 @@ pub fn advance(
             support,
             deck,
             events,
-            touchdown_height: touchdown_height(k, &core.control),
+            // cos α only while a swing leg can land.
+            touchdown_height: if core.phase.swing.is_some() {
+                touchdown_height(k, &core.control)
+            } else {
+                0.0
+            },
         };
         let tab = if t_end - core.t <= SHORT_SPAN {
             dopri5()
