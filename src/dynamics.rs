@@ -101,27 +101,33 @@ impl Constants {
     }
 }
 
-/// Which legs carry load and the rest length of each (the trailing leg's grows
-/// during push-off: L = l0 + ρ (t − t_push)).
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// Which legs carry load and the rest length of each: L = l0 + ρ (t − t_push) for
+/// the trailing leg during push-off, ρ = 0 (L = l0) otherwise.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct Support {
     pub contact: [bool; 2],
-    /// The pushing leg, the time its push began and its extension rate ρ (m/s).
-    pub push: Option<(Leg, f64, f64)>,
+    /// Each leg's rest-length rate ρ (m/s) and the time its push began.
+    pub push_rate: [f64; 2],
+    pub push_start: [f64; 2],
 }
 
 impl Support {
     pub fn rest_length(&self, leg: Leg, t: f64, l0: f64) -> f64 {
-        match self.push {
-            Some((pushing, t0, rate)) if pushing == leg => l0 + rate * (t - t0),
-            _ => l0,
-        }
+        let i = leg.index();
+        l0 + self.push_rate[i] * (t - self.push_start[i])
     }
     pub fn rest_length_rate(&self, leg: Leg) -> f64 {
-        match self.push {
-            Some((pushing, _, rate)) if pushing == leg => rate,
-            _ => 0.0,
-        }
+        self.push_rate[leg.index()]
+    }
+    /// The trailing leg starts pushing at t.
+    pub fn start_push(&mut self, leg: Leg, t: f64, rate: f64) {
+        self.push_rate[leg.index()] = rate;
+        self.push_start[leg.index()] = t;
+    }
+    /// The leg's push ends (it lifted off).
+    pub fn end_push(&mut self, leg: Leg) {
+        self.push_rate[leg.index()] = 0.0;
+        self.push_start[leg.index()] = 0.0;
     }
     pub fn count(&self) -> usize {
         self.contact.iter().filter(|&&c| c).count()

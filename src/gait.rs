@@ -46,7 +46,10 @@ impl Phase {
         let mut contact = [false; 2];
         contact[stance.index()] = true;
         Self {
-            support: Support { contact, push: None },
+            support: Support {
+                contact,
+                ..Support::default()
+            },
             swing: Some(stance.other()),
             apex_armed: false,
             push_enabled,
@@ -220,7 +223,7 @@ pub fn apply_event(
             if phase.support.contact[stance.index()] {
                 phase.apex_armed = false;
                 if phase.push_enabled {
-                    phase.support.push = Some((stance, t, control.push_rate));
+                    phase.support.start_push(stance, t, control.push_rate);
                 }
             } else {
                 // Landing from flight: a new half cycle begins at the coming apex.
@@ -233,9 +236,7 @@ pub fn apply_event(
             let stretch = s.length - s.rest_length;
             let lost = 0.5 * k.k * stretch * stretch;
             phase.support.contact[leg.index()] = false;
-            if matches!(phase.support.push, Some((pushing, _, _)) if pushing == leg) {
-                phase.support.push = None;
-            }
+            phase.support.end_push(leg);
             if phase.support.contact[leg.other().index()] {
                 // Single support: the lifted leg swings and is armed after the apex.
                 phase.apex_armed = true;
