@@ -63,11 +63,25 @@ pub struct FootOutput {
     /// displacement removed), m: where the load acts on the structure.
     pub contact_point: Vector2<f64>,
     pub contact: bool,
-    /// The paper's 2D and 3D leg angles (rad) and the leg length (m), in the walker's
-    /// heading frame; a swinging leg is reported at its impact angle and rest length.
-    pub theta: f64,
-    pub phi: f64,
+    /// The leg vector d = r − C (CoM minus foot centre) in the walker's heading frame
+    /// and its length, m; a swinging leg is reported at its impact angle and rest
+    /// length, in the walking direction. [`FootOutput::theta`] and [`FootOutput::phi`]
+    /// give the paper's leg angles from it.
+    pub leg: Vector3<f64>,
     pub length: f64,
+}
+
+impl FootOutput {
+    /// The paper's 2D leg angle θ (from the plumb line, positive with the CoM ahead
+    /// of the foot), rad.
+    pub fn theta(&self) -> f64 {
+        leg_angles(&self.leg).0
+    }
+    /// The paper's 3D leg angle φ (of the leg's ground projection from the walking
+    /// direction, |φ| < π/2), rad.
+    pub fn phi(&self) -> f64 {
+        leg_angles(&self.leg).1
+    }
 }
 
 /// Energy bookkeeping since the walker stepped on, J.
@@ -693,21 +707,18 @@ impl Walker {
             }
             // Before the walker steps on, it stands beside the structure: no load.
             let foot_out = if let Some(s) = stance.filter(|_| on_structure) {
-                let (theta, phi) = leg_angles(&s.d);
                 let p = origin + self.rotation * foot(y, leg)
                     - Vector2::new(input.displacement.x, input.displacement.y);
                 FootOutput {
                     grf: to_structure(s.grf),
                     contact_point: p,
                     contact: true,
-                    theta,
-                    phi,
+                    leg: s.d,
                     length: s.length,
                 }
             } else {
                 FootOutput {
-                    theta: control.alpha,
-                    phi: 0.0,
+                    leg: Vector3::new(control.alpha.sin(), 0.0, control.alpha.cos()) * self.k.l0,
                     length: self.k.l0,
                     ..Default::default()
                 }

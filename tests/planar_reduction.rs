@@ -579,8 +579,8 @@ fn assert_no_lateral(o: &Outputs, com_y0: f64) {
         ("com_y - com_y(0)", o.com.y - com_y0),
         ("com_y", o.com.y),
         ("com_vy", o.com_velocity.y),
-        ("phi_left", o.left.phi),
-        ("phi_right", o.right.phi),
+        ("phi_left", o.left.phi()),
+        ("phi_right", o.right.phi()),
         ("contact_y_left", o.left.contact_point.y),
         ("contact_y_right", o.right.contact_point.y),
     ];
@@ -780,7 +780,7 @@ fn compare_with_independent_model(
                     foot.grf[1] / weight,
                     &mut dev.foot_grf_bw,
                 );
-                check("foot theta", f.theta, foot.theta, &mut dev.angle);
+                check("foot theta", f.theta(), foot.theta, &mut dev.angle);
                 check("foot length", f.length, foot.length, &mut dev.length);
             } else {
                 assert_eq!((f.grf.x, f.grf.z), (0.0, 0.0));
