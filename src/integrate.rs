@@ -532,14 +532,16 @@ impl<'a, F: System> Stepper<'a, F> {
         let s1 = 1.0 - s;
         let rows = self.tab.dense_rows;
         let c = self.dense();
+        // Two plain loops (one per method) so that each vectorises.
+        let mut conpar = c[4];
+        if rows > 1 {
+            for n in 0..N {
+                conpar[n] += s * (c[5][n] + s1 * (c[6][n] + s * c[7][n]));
+            }
+        }
         let mut out = [0.0; N];
         for n in 0..N {
-            let conpar = if rows == 1 {
-                c[4][n]
-            } else {
-                c[4][n] + s * (c[5][n] + s1 * (c[6][n] + s * c[7][n]))
-            };
-            out[n] = c[0][n] + s * (c[1][n] + s1 * (c[2][n] + s * (c[3][n] + s1 * conpar)));
+            out[n] = c[0][n] + s * (c[1][n] + s1 * (c[2][n] + s * (c[3][n] + s1 * conpar[n])));
         }
         out
     }

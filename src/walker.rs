@@ -392,6 +392,8 @@ pub struct Walker {
     settings: Settings,
     gait: Arc<Gait>,
     rotation: Rotation2<f64>,
+    /// The last swing leg reported, by impact angle (its angle changes once a step).
+    swing: std::cell::Cell<(f64, Vector3<f64>)>,
     state: WalkerState,
 }
 
@@ -462,6 +464,7 @@ impl Walker {
                 atol: tolerances.atol,
             },
             rotation: Rotation2::new(placement.heading),
+            swing: std::cell::Cell::new((f64::NAN, Vector3::zeros())),
             gait,
             state,
         };
@@ -521,6 +524,16 @@ impl Walker {
         let stance = core.phase.single_stance().expect("at an apex");
         core.control = control_of(&self.gait, &self.state.last_apex);
         debug_assert_eq!(stance, self.state.last_apex.stance);
+    }
+
+    fn swing_leg(&self, alpha: f64) -> Vector3<f64> {
+        let (last, v) = self.swing.get();
+        if last == alpha {
+            return v;
+        }
+        let v = swing_leg(alpha, self.k.l0);
+        self.swing.set((alpha, v));
+        v
     }
 
     fn walker_deck(&self, input: &DeckInput, t: f64) -> Deck {
@@ -662,7 +675,7 @@ impl Walker {
             s.time,
             &s.core.y,
             &s.core.phase,
-            &s.core.control,
+            self.swing_leg(s.core.control.alpha),
             &deck,
             &s.deck,
             s.on_structure,
@@ -677,7 +690,7 @@ impl Walker {
         time: f64,
         y: &StateVec,
         phase: &Phase,
-        control: &Control,
+        swing_leg: Vector3<f64>,
         deck: &Deck,
         input: &DeckInput,
         on_structure: bool,
@@ -718,7 +731,7 @@ impl Walker {
                 }
             } else {
                 FootOutput {
-                    leg: Vector3::new(control.alpha.sin(), 0.0, control.alpha.cos()) * self.k.l0,
+                    leg: swing_leg,
                     length: self.k.l0,
                     ..Default::default()
                 }
@@ -738,6 +751,13 @@ impl Walker {
         };
         out
     }
+}
+
+/// A swinging leg as reported: at rest length and the impact angle, in the walking
+/// direction.
+fn swing_leg(alpha: f64, l0: f64) -> Vector3<f64> {
+    let (sin, cos) = alpha.sin_cos();
+    Vector3::new(sin, 0.0, cos) * l0
 }
 
 fn control_of(gait: &Gait, apex: &ApexRecord) -> Control {
@@ -792,7 +812,7 @@ impl SampleSink for Samples<'_> {
             t,
             y,
             phase,
-            control,
+            w.swing_leg(control.alpha),
             &deck,
             &DeckInput::default(),
             true,
