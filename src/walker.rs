@@ -392,6 +392,8 @@ pub struct Walker {
     settings: Settings,
     gait: Arc<Gait>,
     rotation: Rotation2<f64>,
+    /// 1 / (m g), for the forces in body weights.
+    inv_weight: f64,
     /// The last swing leg reported, by impact angle (its angle changes once a step).
     swing: std::cell::Cell<(f64, Vector3<f64>)>,
     state: WalkerState,
@@ -465,6 +467,7 @@ impl Walker {
             },
             rotation: Rotation2::new(placement.heading),
             swing: std::cell::Cell::new((f64::NAN, Vector3::zeros())),
+            inv_weight: 1.0 / params.weight(),
             gait,
             state,
         };
@@ -742,7 +745,7 @@ impl Walker {
                 Leg::Right => out.right = foot_out,
             }
         }
-        out.grf_bw = out.grf / self.params.weight();
+        out.grf_bw = out.grf * self.inv_weight;
         out.balance = EnergyBalance {
             damper_loss: y[ix::DAMPER_LOSS],
             push_work: y[ix::PUSH_WORK],
