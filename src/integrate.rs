@@ -221,7 +221,7 @@ fn dopri5() -> &'static Tableau {
 /// x += h Σ_j w_j k_j over the stages with a non-zero weight.
 #[inline(always)]
 /// (on the first M states).
-fn axpy_stages<const M: usize>(x: &mut StateVec, h: f64, weights: &[f64], k: &[StateVec; 16]) {
+fn axpy_stages<const M: usize>(x: &mut StateVec, h: f64, weights: &[f64], k: &[StateVec]) {
     for (w, kj) in weights.iter().zip(k) {
         if *w != 0.0 {
             let hw = h * w;
@@ -271,7 +271,7 @@ mod dopri5_coefficients {
 const SHORT_SPAN: f64 = 2.5e-3;
 
 /// One Runge–Kutta integrator over a fixed right-hand side, from (t, y).
-struct Stepper<'a, F: System> {
+struct Stepper<'a, F: System, const S: usize> {
     f: F,
     tab: &'a Tableau,
     rtol: f64,
@@ -281,7 +281,7 @@ struct Stepper<'a, F: System> {
     /// f(t, y): the first stage (FSAL).
     f0: StateVec,
     /// The stages of the last accepted step, for its dense output.
-    k: [StateVec; 16],
+    k: [StateVec; S],
     t_prev: f64,
     y_prev: StateVec,
     h_prev: f64,
@@ -330,7 +330,7 @@ impl System for Walk<'_> {
     }
 }
 
-impl<'a, F: System> Stepper<'a, F> {
+impl<'a, F: System, const S: usize> Stepper<'a, F, S> {
     fn new(f: F, tab: &'a Tableau, settings: &Settings, t: f64, y: StateVec) -> Self {
         let mut f0 = [0.0; N];
         let mut g0 = [0.0; MAX_EVENTS];
@@ -345,7 +345,7 @@ impl<'a, F: System> Stepper<'a, F> {
             t,
             y,
             f0,
-            k: [[0.0; N]; 16],
+            k: [[0.0; N]; S],
             t_prev: t,
             y_prev: y,
             h_prev: 0.0,
@@ -577,86 +577,127 @@ pub fn advance(
                 0.0
             },
         };
-        let tab = if t_end - core.t <= SHORT_SPAN {
-            dopri5()
+        let segment = if t_end - core.t <= SHORT_SPAN {
+            segment::<7>(
+                core,
+                k,
+                t_end,
+                deck,
+                settings,
+                observer,
+                &mut burst,
+                walk,
+                dopri5(),
+            )?
         } else {
-            dop853()
+            segment::<16>(
+                core,
+                k,
+                t_end,
+                deck,
+                settings,
+                observer,
+                &mut burst,
+                walk,
+                dop853(),
+            )?
         };
-        let mut stepper = Stepper::new(walk, tab, settings, core.t, core.y);
-        let mut g_prev = stepper.g0;
-        // An armed event already past its threshold (the inputs jumped) fires now.
-        if let Some(i) = (0..n).find(|&i| g_prev[i] < -overdue_margin(events[i], k)) {
-            match fire(&mut burst, core, k, deck, events[i], observer)? {
-                Some(stop) => return Ok(stop),
-                None => continue,
+        if let Some(reached) = segment {
+            return Ok(reached);
+        }
+    }
+    Ok(Reached::End)
+}
+
+/// Integrates one phase (until an event changes it, or to `t_end`) with a method of
+/// S stages (DOPRI5: 7, DOP853: 16); `None` when a new phase begins.
+#[allow(clippy::too_many_arguments)]
+fn segment<const S: usize>(
+    core: &mut Core,
+    k: &Constants,
+    t_end: f64,
+    deck: &Deck,
+    settings: &Settings,
+    observer: &mut dyn Observer,
+    burst: &mut Burst,
+    walk: Walk,
+    tab: &Tableau,
+) -> Result<Option<Reached>, IntegrationError> {
+    let events = walk.events;
+    let n = events.len();
+    let mut stepper = Stepper::<_, S>::new(walk, tab, settings, core.t, core.y);
+    let mut g_prev = stepper.g0;
+    // An armed event already past its threshold (the inputs jumped) fires now.
+    if let Some(i) = (0..n).find(|&i| g_prev[i] < -overdue_margin(events[i], k)) {
+        match fire(burst, core, k, deck, events[i], observer)? {
+            Some(stop) => return Ok(Some(stop)),
+            None => return Ok(None),
+        }
+    }
+    let mut rejects = 0;
+    loop {
+        let t0 = stepper.t;
+        let remaining = t_end - t0;
+        let clipped = core.h >= remaining;
+        let h = core.h.min(remaining);
+        let (accepted, h_next) = stepper.step(h, clipped);
+        if !accepted {
+            rejects += 1;
+            if rejects > 50 || h_next < 1e-14 * t0.abs().max(1.0) {
+                return Err(IntegrationError::Solver {
+                    t: t0,
+                    message: format!("step size fell to {h_next:.3e} s"),
+                });
+            }
+            core.h = h_next;
+            continue;
+        }
+        rejects = 0;
+        core.h = if clipped { core.h.min(h_next) } else { h_next };
+        let (t1, y1) = (stepper.t, stepper.y);
+        let g_new = stepper.g1;
+        // The earliest event that fired in this step, located on the dense output.
+        let mut hit: Option<(f64, usize)> = None;
+        for i in 0..n {
+            if g_prev[i] > 0.0 && g_new[i] <= 0.0 {
+                let (phase, control) = (core.phase, core.control);
+                let g = |t: f64| {
+                    let yt = stepper.at(t);
+                    event_value(events[i], k, t, &yt, &phase, &control, deck)
+                };
+                let te = locate(g, t0, t1, g_prev[i], g_new[i]);
+                if hit.is_none_or(|(th, _)| te < th) {
+                    hit = Some((te, i));
+                }
             }
         }
-        let mut rejects = 0;
-        loop {
-            let t0 = stepper.t;
-            let remaining = t_end - t0;
-            let clipped = core.h >= remaining;
-            let h = core.h.min(remaining);
-            let (accepted, h_next) = stepper.step(h, clipped);
-            if !accepted {
-                rejects += 1;
-                if rejects > 50 || h_next < 1e-14 * t0.abs().max(1.0) {
-                    return Err(IntegrationError::Solver {
-                        t: t0,
-                        message: format!("step size fell to {h_next:.3e} s"),
-                    });
-                }
-                core.h = h_next;
-                continue;
+        let t_seg = hit.map_or(t1, |(te, _)| te);
+        while let Some(ts) = observer.next_sample() {
+            if ts > t_seg {
+                break;
             }
-            rejects = 0;
-            core.h = if clipped { core.h.min(h_next) } else { h_next };
-            let (t1, y1) = (stepper.t, stepper.y);
-            let g_new = stepper.g1;
-            // The earliest event that fired in this step, located on the dense output.
-            let mut hit: Option<(f64, usize)> = None;
-            for i in 0..n {
-                if g_prev[i] > 0.0 && g_new[i] <= 0.0 {
-                    let (phase, control) = (core.phase, core.control);
-                    let g = |t: f64| {
-                        let yt = stepper.at(t);
-                        event_value(events[i], k, t, &yt, &phase, &control, deck)
-                    };
-                    let te = locate(g, t0, t1, g_prev[i], g_new[i]);
-                    if hit.is_none_or(|(th, _)| te < th) {
-                        hit = Some((te, i));
-                    }
+            let ys = stepper.at(ts.max(t0));
+            observer.sample(ts, &ys, core);
+        }
+        match hit {
+            None => {
+                core.t = t1;
+                core.y = y1;
+                g_prev = g_new;
+                if t1 >= t_end {
+                    return Ok(Some(Reached::End));
                 }
             }
-            let t_seg = hit.map_or(t1, |(te, _)| te);
-            while let Some(ts) = observer.next_sample() {
-                if ts > t_seg {
-                    break;
-                }
-                let ys = stepper.at(ts.max(t0));
-                observer.sample(ts, &ys, core);
-            }
-            match hit {
-                None => {
-                    core.t = t1;
-                    core.y = y1;
-                    g_prev = g_new;
-                    if t1 >= t_end {
-                        return Ok(Reached::End);
-                    }
-                }
-                Some((te, i)) => {
-                    core.y = stepper.at(te);
-                    core.t = te;
-                    match fire(&mut burst, core, k, deck, events[i], observer)? {
-                        Some(stop) => return Ok(stop),
-                        None => break,
-                    }
+            Some((te, i)) => {
+                core.y = stepper.at(te);
+                core.t = te;
+                match fire(burst, core, k, deck, events[i], observer)? {
+                    Some(stop) => return Ok(Some(stop)),
+                    None => return Ok(None),
                 }
             }
         }
     }
-    Ok(Reached::End)
 }
 /// Counts events that follow each other within [`Burst::WINDOW`]: a walker whose
 /// feet touch down and lift off again and again at once has lost its footing.
@@ -777,7 +818,7 @@ mod tests {
             };
             let mut y0 = [0.0; N];
             y0[0] = 1.0;
-            let mut stepper = Stepper::new(Oscillator, tab, &settings, 0.0, y0);
+            let mut stepper = Stepper::<_, 16>::new(Oscillator, tab, &settings, 0.0, y0);
             let (mut h, mut end_error, mut dense_error) = (1e-3, 0.0f64, 0.0f64);
             while stepper.t < 5.0 {
                 let t0 = stepper.t;
