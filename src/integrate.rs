@@ -532,16 +532,17 @@ impl<'a, F: System, const S: usize> Stepper<'a, F, S> {
         let s1 = 1.0 - s;
         let rows = self.tab.dense_rows;
         let c = self.dense();
-        // Two plain loops (one per method) so that each vectorises.
+        // DOP853 adds its higher-order part; DOPRI5 has only the first.
         let mut conpar = c[4];
         if rows > 1 {
-            for n in 0..N {
-                conpar[n] += s * (c[5][n] + s1 * (c[6][n] + s * c[7][n]));
+            for (((p, c5), c6), c7) in conpar.iter_mut().zip(&c[5]).zip(&c[6]).zip(&c[7]) {
+                *p += s * (c5 + s1 * (c6 + s * c7));
             }
         }
         let mut out = [0.0; N];
-        for n in 0..N {
-            out[n] = c[0][n] + s * (c[1][n] + s1 * (c[2][n] + s * (c[3][n] + s1 * conpar[n])));
+        let terms = c[0].iter().zip(&c[1]).zip(&c[2]).zip(&c[3]).zip(&conpar);
+        for (o, ((((c0, c1), c2), c3), p)) in out.iter_mut().zip(terms) {
+            *o = c0 + s * (c1 + s1 * (c2 + s * (c3 + s1 * p)));
         }
         out
     }
