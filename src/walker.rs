@@ -539,6 +539,16 @@ impl Walker {
         v
     }
 
+    /// A horizontal vector of the walker's frame in the structure's (the rotation is
+    /// skipped when the walker heads along x: the result is the same).
+    fn to_structure(&self, v: Vector2<f64>) -> Vector2<f64> {
+        if self.placement.heading == 0.0 {
+            v
+        } else {
+            self.rotation * v
+        }
+    }
+
     fn walker_deck(&self, input: &DeckInput, t: f64) -> Deck {
         let inverse = self.rotation.inverse();
         let v = inverse * Vector2::new(input.velocity.x, input.velocity.y);
@@ -701,7 +711,7 @@ impl Walker {
         liftoff_loss: f64,
     ) -> Outputs {
         let to_structure = |v: Vector3<f64>| {
-            let h = self.rotation * Vector2::new(v.x, v.y);
+            let h = self.to_structure(Vector2::new(v.x, v.y));
             Vector3::new(h.x, h.y, v.z)
         };
         let origin = Vector2::new(self.placement.x0, self.placement.y0);
@@ -723,7 +733,7 @@ impl Walker {
             }
             // Before the walker steps on, it stands beside the structure: no load.
             let foot_out = if let Some(s) = stance.filter(|_| on_structure) {
-                let p = origin + self.rotation * foot(y, leg)
+                let p = origin + self.to_structure(foot(y, leg))
                     - Vector2::new(input.displacement.x, input.displacement.y);
                 FootOutput {
                     grf: to_structure(s.grf),
