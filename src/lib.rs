@@ -6,6 +6,7 @@ pub mod angles;
 pub mod control;
 pub mod deck;
 pub mod dynamics;
+pub mod fmi;
 pub mod gait;
 pub mod integrate;
 pub mod measured;

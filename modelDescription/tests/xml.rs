@@ -1,0 +1,143 @@
+//! The generated modelDescription.xml of both versions, read back, against the table.
+
+use model_description::{fmi2, fmi3, guid, MODEL_IDENTIFIER};
+use walker3d::fmi::variables::{table, Causality, Kind};
+
+fn positions(xml: &str, elements: &[&str]) -> Vec<usize> {
+    elements
+        .iter()
+        .map(|e| xml.find(&format!("<{e}")).unwrap_or_else(|| panic!("no <{e}>")))
+        .collect()
+}
+
+#[test]
+fn fmi2_description_reads_back_as_the_table() {
+    let t = table();
+    let xml = fmi2::xml(&t);
+    let order = positions(
+        &xml,
+        &[
+            "CoSimulation",
+            "UnitDefinitions",
+            "LogCategories",
+            "DefaultExperiment",
+            "ModelVariables",
+            "ModelStructure",
+        ],
+    );
+    assert!(
+        order.windows(2).all(|w| w[0] < w[1]),
+        "FMI 2.0 element order: {order:?}"
+    );
+    let md = fmi2::parse(&xml).expect("the FMI 2.0 description parses");
+    assert_eq!(md.fmi_version, "2.0");
+    assert_eq!(md.guid, guid(&t));
+    assert_eq!(md.co_simulation.model_identifier, MODEL_IDENTIFIER);
+    assert!(md.co_simulation.can_get_and_set_fmu_state && md.co_simulation.can_serialize_fmu_state);
+    let listed = fmi2::listed(&t);
+    assert_eq!(md.model_variables.variables.len(), listed.len());
+    assert!(listed.iter().all(|v| v.causality != Causality::Independent));
+    for (sv, v) in md.model_variables.variables.iter().zip(&listed) {
+        assert_eq!(
+            (sv.name.as_str(), sv.value_reference),
+            (v.name, v.value_reference)
+        );
+        let (kind, attributes) = match &sv.value {
+            fmi2::TypedValue::Real(a) => (Kind::Real, a),
+            fmi2::TypedValue::Integer(a) => (Kind::Integer, a),
+            fmi2::TypedValue::Boolean(a) => (Kind::Boolean, a),
+        };
+        assert_eq!(kind, v.kind, "{}", v.name);
+        assert_eq!((attributes.min, attributes.max), (v.min, v.max), "{}", v.name);
+        if v.kind == Kind::Real {
+            assert_eq!(attributes.unit.as_deref(), v.unit, "{}", v.name);
+        }
+    }
+    // Outputs and initial unknowns by 1-based index, each an output.
+    let outputs = &md.model_structure.outputs.unknowns;
+    assert_eq!(
+        outputs.len(),
+        listed.iter().filter(|v| v.causality == Causality::Output).count()
+    );
+    for u in outputs {
+        assert_eq!(listed[u.index - 1].causality, Causality::Output);
+    }
+    // Every unit a variable names is defined.
+    for sv in &md.model_variables.variables {
+        if let fmi2::TypedValue::Real(a) = &sv.value {
+            let unit = a.unit.as_deref().expect("reals have units");
+            assert!(md.unit_definitions.units.iter().any(|u| u.name == unit), "{unit}");
+        }
+    }
+}
+
+#[test]
+fn fmi3_description_reads_back_as_the_table() {
+    let t = table();
+    let xml = fmi3::xml(&t);
+    let order = positions(
+        &xml,
+        &[
+            "CoSimulation",
+            "UnitDefinitions",
+            "LogCategories",
+            "DefaultExperiment",
+            "ModelVariables",
+            "ModelStructure",
+        ],
+    );
+    assert!(
+        order.windows(2).all(|w| w[0] < w[1]),
+        "FMI 3.0 element order: {order:?}"
+    );
+    let md = fmi3::parse(&xml).expect("the FMI 3.0 description parses");
+    assert_eq!(md.fmi_version, "3.0");
+    assert_eq!(md.instantiation_token, guid(&t));
+    assert!(!md.co_simulation.has_event_mode);
+    assert_eq!(md.model_variables.variables.len(), t.len());
+    let independent: Vec<_> = md
+        .model_variables
+        .variables
+        .iter()
+        .filter(|v| v.attributes().causality == "independent")
+        .collect();
+    assert_eq!(independent.len(), 1, "exactly one independent variable");
+    assert_eq!(independent[0].attributes().name, "time");
+    for (tv, v) in md.model_variables.variables.iter().zip(&t) {
+        let a = tv.attributes();
+        assert_eq!((a.name.as_str(), a.value_reference), (v.name, v.value_reference));
+        let kind = match tv {
+            fmi3::TypedVariable::Float64(_) => Kind::Real,
+            fmi3::TypedVariable::Int64(_) => Kind::Integer,
+            fmi3::TypedVariable::Boolean(_) => Kind::Boolean,
+        };
+        assert_eq!(kind, v.kind, "{}", v.name);
+        assert_eq!((a.min, a.max), (v.min, v.max), "{}", v.name);
+    }
+    let outputs: Vec<u32> = md
+        .model_structure
+        .outputs
+        .iter()
+        .map(|u| u.value_reference)
+        .collect();
+    let expected: Vec<u32> = t
+        .iter()
+        .filter(|v| v.causality == Causality::Output)
+        .map(|v| v.value_reference)
+        .collect();
+    assert_eq!(
+        outputs, expected,
+        "ModelStructure lists the outputs by value reference"
+    );
+}
+
+#[test]
+fn docs_variable_table_is_the_generated_one() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/variables.md");
+    let page = std::fs::read_to_string(path).expect("docs/variables.md exists");
+    let generated = model_description::markdown(&table());
+    assert!(
+        page.contains(&generated),
+        "docs/variables.md is stale: regenerate it from `cargo run -p model_description` (target/modelDescription/variables.md)"
+    );
+}
