@@ -14,6 +14,7 @@ pub mod metrics;
 pub mod orbit;
 pub mod params;
 pub mod report;
+pub mod state_bytes;
 pub mod walker;
 
 pub use deck::Deck;
