@@ -1,0 +1,636 @@
+//! One co-simulation instance, generic over the FMI version: the allowed order of
+//! calls, get/set by value reference through the variable table, stepping, reset,
+//! and the FMU state. The FMI 2.0 and 3.0 C APIs are thin wrappers over it.
+
+use std::sync::OnceLock;
+
+use crate::fmi::variables::{table, Causality, Kind, Variable};
+use crate::params::{range_of, Params, Placement, Range, Tolerances};
+use crate::walker::{DeckInput, Outputs, Walker, WalkerError, WalkerState};
+
+/// Where a value reference leads.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Slot {
+    Time,
+    /// A real parameter, by name.
+    Parameter(&'static str),
+    Switch(&'static str),
+    /// deck_dx … deck_vz: 0–2 displacement, 3–5 velocity.
+    Input(usize),
+    Output(&'static str),
+}
+
+/// The variable and its slot, by value reference.
+fn lookup(vr: u32) -> Option<(&'static Variable, Slot)> {
+    static SLOTS: OnceLock<Vec<(Variable, Slot)>> = OnceLock::new();
+    let slots = SLOTS.get_or_init(|| {
+        table()
+            .into_iter()
+            .map(|v| {
+                let slot = match (v.causality, v.kind) {
+                    (Causality::Independent, _) => Slot::Time,
+                    (Causality::Parameter, Kind::Real) => Slot::Parameter(v.name),
+                    (Causality::Parameter, _) => Slot::Switch(v.name),
+                    (Causality::Input, _) => {
+                        let inputs = ["deck_dx", "deck_dy", "deck_dz", "deck_vx", "deck_vy", "deck_vz"];
+                        Slot::Input(inputs.iter().position(|n| *n == v.name).expect("a deck input"))
+                    }
+                    (Causality::Output, _) => Slot::Output(v.name),
+                };
+                (v, slot)
+            })
+            .collect()
+    });
+    slots
+        .iter()
+        .find(|(v, _)| v.value_reference == vr)
+        .map(|(v, s)| (v, *s))
+}
+
+/// Where the instance is in the life of an FMU (the standards' states that matter
+/// for a Co-Simulation FMU without event mode).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mode {
+    Instantiated,
+    Initialization,
+    Stepping,
+    Terminated,
+    /// A call failed in a way that leaves nothing to continue (a fall): only reset,
+    /// terminate or free remain.
+    Failed,
+}
+
+/// What went wrong in a call; the message names the variable and its range.
+#[derive(Clone, Debug, PartialEq)]
+pub enum FmiError {
+    WrongMode {
+        call: &'static str,
+        mode: Mode,
+    },
+    UnknownReference(u32),
+    WrongType {
+        name: &'static str,
+        expected: Kind,
+    },
+    NotSettable {
+        name: &'static str,
+        why: &'static str,
+    },
+    OutOfRange {
+        name: &'static str,
+        value: f64,
+        range: Range,
+    },
+    Model(WalkerError),
+    Time(String),
+}
+
+impl std::fmt::Display for FmiError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            FmiError::WrongMode { call, mode } => write!(f, "{call} is not allowed in mode {mode:?}"),
+            FmiError::UnknownReference(vr) => write!(f, "no variable has value reference {vr}"),
+            FmiError::WrongType { name, expected } => write!(f, "variable {name} is of type {expected:?}"),
+            FmiError::NotSettable { name, why } => write!(f, "variable {name} cannot be set: {why}"),
+            FmiError::OutOfRange { name, value, range } => {
+                write!(
+                    f,
+                    "variable {name} = {value} is outside its allowed range {range}"
+                )
+            }
+            FmiError::Model(e) => write!(f, "{e}"),
+            FmiError::Time(s) => write!(f, "{s}"),
+        }
+    }
+}
+
+impl std::error::Error for FmiError {}
+
+/// Everything a get/set FMU state call saves: the instance's values and the walker.
+#[derive(Clone, Debug)]
+pub struct InstanceState {
+    params: Params,
+    placement: Placement,
+    inputs: DeckInput,
+    mode: Mode,
+    time: f64,
+    start_time: f64,
+    walker: Option<WalkerState>,
+}
+
+/// One co-simulation instance.
+#[derive(Clone, Debug)]
+pub struct Instance {
+    params: Params,
+    placement: Placement,
+    inputs: DeckInput,
+    mode: Mode,
+    time: f64,
+    /// The time at which initialization ended: the walker's clock starts there.
+    start_time: f64,
+    walker: Option<Walker>,
+    /// The outputs at `time`, computed on the first get after a step.
+    outputs: Option<Outputs>,
+}
+
+impl Default for Instance {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Instance {
+    pub fn new() -> Self {
+        Self {
+            params: Params::default(),
+            placement: Placement::default(),
+            inputs: DeckInput::default(),
+            mode: Mode::Instantiated,
+            time: 0.0,
+            start_time: 0.0,
+            walker: None,
+            outputs: None,
+        }
+    }
+
+    pub fn mode(&self) -> Mode {
+        self.mode
+    }
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    fn require(&self, call: &'static str, allowed: &[Mode]) -> Result<(), FmiError> {
+        if allowed.contains(&self.mode) {
+            Ok(())
+        } else {
+            Err(FmiError::WrongMode {
+                call,
+                mode: self.mode,
+            })
+        }
+    }
+
+    pub fn enter_initialization(&mut self, start_time: f64) -> Result<(), FmiError> {
+        self.require("enter initialization mode", &[Mode::Instantiated])?;
+        if !start_time.is_finite() {
+            return Err(FmiError::Time(format!(
+                "the start time must be finite, not {start_time}"
+            )));
+        }
+        self.time = start_time;
+        self.mode = Mode::Initialization;
+        Ok(())
+    }
+
+    /// Solves the walker's gait from the parameters set; an impossible set is an
+    /// error that names the parameter, and the instance stays in initialization.
+    pub fn exit_initialization(&mut self) -> Result<(), FmiError> {
+        self.require("exit initialization mode", &[Mode::Initialization])?;
+        self.start_time = self.time;
+        let placement = walker_placement(&self.placement, self.start_time);
+        let walker = Walker::with(self.params, placement, Tolerances::default()).map_err(FmiError::Model)?;
+        self.walker = Some(walker);
+        self.outputs = None;
+        self.mode = Mode::Stepping;
+        Ok(())
+    }
+
+    /// Advances from `current` by `step`; `current` must be where the instance is.
+    pub fn do_step(&mut self, current: f64, step: f64) -> Result<(), FmiError> {
+        self.require("do step", &[Mode::Stepping])?;
+        if !(step.is_finite() && step > 0.0) {
+            return Err(FmiError::Time(format!(
+                "the communication step must be finite and positive, not {step}"
+            )));
+        }
+        let tolerance = 1e-9 * self.time.abs().max(1.0);
+        if !current.is_finite() || (current - self.time).abs() > tolerance {
+            return Err(FmiError::Time(format!(
+                "the step starts at {current} s but the instance is at {} s",
+                self.time
+            )));
+        }
+        let walker = self.walker.as_mut().expect("a stepping instance has its walker");
+        match walker.advance(step, &self.inputs) {
+            Ok(_) => {
+                self.time += step;
+                self.outputs = None;
+                Ok(())
+            }
+            Err(e @ WalkerError::Walk(_)) => {
+                self.mode = Mode::Failed;
+                Err(FmiError::Model(e))
+            }
+            Err(e) => Err(FmiError::Model(e)),
+        }
+    }
+
+    pub fn terminate(&mut self) -> Result<(), FmiError> {
+        self.require("terminate", &[Mode::Initialization, Mode::Stepping, Mode::Failed])?;
+        self.mode = Mode::Terminated;
+        Ok(())
+    }
+
+    /// Back to a freshly instantiated instance with the default values.
+    pub fn reset(&mut self) {
+        *self = Self::new();
+    }
+
+    fn outputs(&mut self) -> &Outputs {
+        let walker = self.walker.as_ref();
+        self.outputs
+            .get_or_insert_with(|| walker.map(Walker::outputs).unwrap_or_default())
+    }
+
+    pub fn set_real(&mut self, vr: u32, value: f64) -> Result<(), FmiError> {
+        let (v, slot) = lookup(vr).ok_or(FmiError::UnknownReference(vr))?;
+        if v.kind != Kind::Real {
+            return Err(FmiError::WrongType {
+                name: v.name,
+                expected: v.kind,
+            });
+        }
+        match slot {
+            Slot::Parameter(name) => {
+                self.require("set a parameter", &[Mode::Instantiated, Mode::Initialization])?;
+                let range = range_of(name).unwrap_or(Range {
+                    min: v.min.expect("placement parameters have a min"),
+                    max: v.max.expect("and a max"),
+                    min_open: false,
+                    max_open: false,
+                    unit: v.unit.unwrap_or(""),
+                });
+                if !range.contains(value) {
+                    return Err(FmiError::OutOfRange { name, value, range });
+                }
+                *self.parameter(name) = value;
+                Ok(())
+            }
+            Slot::Input(i) => {
+                self.require(
+                    "set an input",
+                    &[Mode::Instantiated, Mode::Initialization, Mode::Stepping],
+                )?;
+                if !value.is_finite() {
+                    let range = Range {
+                        min: f64::MIN,
+                        max: f64::MAX,
+                        min_open: false,
+                        max_open: false,
+                        unit: "",
+                    };
+                    return Err(FmiError::OutOfRange {
+                        name: v.name,
+                        value,
+                        range,
+                    });
+                }
+                if i < 3 {
+                    self.inputs.displacement[i] = value;
+                } else {
+                    self.inputs.velocity[i - 3] = value;
+                }
+                self.outputs = None;
+                Ok(())
+            }
+            Slot::Time | Slot::Output(_) => Err(FmiError::NotSettable {
+                name: v.name,
+                why: "it is not an input or parameter",
+            }),
+            Slot::Switch(_) => Err(FmiError::WrongType {
+                name: v.name,
+                expected: v.kind,
+            }),
+        }
+    }
+
+    fn parameter(&mut self, name: &str) -> &mut f64 {
+        let (p, pl) = (&mut self.params, &mut self.placement);
+        match name {
+            "m" => &mut p.m,
+            "k" => &mut p.k,
+            "zeta" => &mut p.zeta,
+            "l0" => &mut p.l0,
+            "R" => &mut p.r_foot,
+            "alpha0" => &mut p.alpha0,
+            "f_step" => &mut p.f_step,
+            "theta0" => &mut p.theta0,
+            "phi0" => &mut p.phi0,
+            "theta_dot0" => &mut p.theta_dot0,
+            "phi_dot0" => &mut p.phi_dot0,
+            "g" => &mut p.g,
+            "x0" => &mut pl.x0,
+            "y0" => &mut pl.y0,
+            "heading" => &mut pl.heading,
+            "t_start" => &mut pl.t_start,
+            other => unreachable!("the table's parameter {other} has a field"),
+        }
+    }
+
+    pub fn get_real(&mut self, vr: u32) -> Result<f64, FmiError> {
+        let (v, slot) = lookup(vr).ok_or(FmiError::UnknownReference(vr))?;
+        if v.kind != Kind::Real {
+            return Err(FmiError::WrongType {
+                name: v.name,
+                expected: v.kind,
+            });
+        }
+        self.require(
+            "get a value",
+            &[
+                Mode::Instantiated,
+                Mode::Initialization,
+                Mode::Stepping,
+                Mode::Terminated,
+                Mode::Failed,
+            ],
+        )?;
+        Ok(match slot {
+            Slot::Time => self.time,
+            Slot::Parameter(name) => *self.parameter(name),
+            Slot::Input(i) if i < 3 => self.inputs.displacement[i],
+            Slot::Input(i) => self.inputs.velocity[i - 3],
+            Slot::Output(name) => real_output(self.outputs(), name),
+            Slot::Switch(_) => unreachable!("switches are Boolean"),
+        })
+    }
+
+    pub fn set_boolean(&mut self, vr: u32, value: bool) -> Result<(), FmiError> {
+        let (v, slot) = lookup(vr).ok_or(FmiError::UnknownReference(vr))?;
+        match slot {
+            Slot::Switch(name) => {
+                self.require("set a parameter", &[Mode::Instantiated, Mode::Initialization])?;
+                match name {
+                    "push_off" => self.params.push_off = value,
+                    _ => self.params.feedback = value,
+                }
+                Ok(())
+            }
+            Slot::Output(_) if v.kind == Kind::Boolean => Err(FmiError::NotSettable {
+                name: v.name,
+                why: "it is an output",
+            }),
+            _ => Err(FmiError::WrongType {
+                name: v.name,
+                expected: v.kind,
+            }),
+        }
+    }
+
+    pub fn get_boolean(&mut self, vr: u32) -> Result<bool, FmiError> {
+        let (v, slot) = lookup(vr).ok_or(FmiError::UnknownReference(vr))?;
+        match slot {
+            Slot::Switch("push_off") => Ok(self.params.push_off),
+            Slot::Switch(_) => Ok(self.params.feedback),
+            Slot::Output("contact_left") => Ok(self.outputs().left.contact),
+            Slot::Output("contact_right") => Ok(self.outputs().right.contact),
+            _ => Err(FmiError::WrongType {
+                name: v.name,
+                expected: v.kind,
+            }),
+        }
+    }
+
+    pub fn get_integer(&mut self, vr: u32) -> Result<i64, FmiError> {
+        let (v, slot) = lookup(vr).ok_or(FmiError::UnknownReference(vr))?;
+        match slot {
+            Slot::Output("step_count") => Ok(self.outputs().step_count as i64),
+            _ => Err(FmiError::WrongType {
+                name: v.name,
+                expected: v.kind,
+            }),
+        }
+    }
+
+    /// The whole instance state, for get/set FMU state.
+    pub fn state(&self) -> InstanceState {
+        InstanceState {
+            params: self.params,
+            placement: self.placement,
+            inputs: self.inputs,
+            mode: self.mode,
+            time: self.time,
+            start_time: self.start_time,
+            walker: self.walker.as_ref().map(Walker::save),
+        }
+    }
+
+    /// Restores a state this instance (or one with the same parameters) saved.
+    pub fn set_state(&mut self, state: &InstanceState) -> Result<(), FmiError> {
+        self.require(
+            "set the FMU state",
+            &[
+                Mode::Instantiated,
+                Mode::Initialization,
+                Mode::Stepping,
+                Mode::Terminated,
+                Mode::Failed,
+            ],
+        )?;
+        let walker = match (&state.walker, &self.walker) {
+            (None, _) => None,
+            // Same parameters: the solved gait is reused.
+            (Some(ws), Some(w)) if *w.params() == state.params => {
+                let mut w = w.clone();
+                w.restore(ws);
+                Some(w)
+            }
+            (Some(ws), _) => {
+                let placement = walker_placement(&state.placement, state.start_time);
+                let mut w =
+                    Walker::with(state.params, placement, Tolerances::default()).map_err(FmiError::Model)?;
+                w.restore(ws);
+                Some(w)
+            }
+        };
+        self.params = state.params;
+        self.placement = state.placement;
+        self.inputs = state.inputs;
+        self.mode = state.mode;
+        self.time = state.time;
+        self.start_time = state.start_time;
+        self.walker = walker;
+        self.outputs = None;
+        Ok(())
+    }
+}
+
+/// The walker's placement: its clock starts at the FMU's start time.
+fn walker_placement(placement: &Placement, start_time: f64) -> Placement {
+    Placement {
+        t_start: (placement.t_start - start_time).max(0.0),
+        ..*placement
+    }
+}
+
+fn real_output(o: &Outputs, name: &str) -> f64 {
+    match name {
+        "Fx" => o.grf.x,
+        "Fy" => o.grf.y,
+        "Fz" => o.grf.z,
+        "Fx_bw" => o.grf_bw.x,
+        "Fy_bw" => o.grf_bw.y,
+        "Fz_bw" => o.grf_bw.z,
+        "Fx_left" => o.left.grf.x,
+        "Fy_left" => o.left.grf.y,
+        "Fz_left" => o.left.grf.z,
+        "Fx_right" => o.right.grf.x,
+        "Fy_right" => o.right.grf.y,
+        "Fz_right" => o.right.grf.z,
+        "px_left" => o.left.contact_point.x,
+        "py_left" => o.left.contact_point.y,
+        "px_right" => o.right.contact_point.x,
+        "py_right" => o.right.contact_point.y,
+        "com_x" => o.com.x,
+        "com_y" => o.com.y,
+        "com_z" => o.com.z,
+        "com_vx" => o.com_velocity.x,
+        "com_vy" => o.com_velocity.y,
+        "com_vz" => o.com_velocity.z,
+        "theta_left" => o.left.theta(),
+        "phi_left" => o.left.phi(),
+        "l_left" => o.left.length,
+        "theta_right" => o.right.theta(),
+        "phi_right" => o.right.phi(),
+        "l_right" => o.right.length,
+        "energy" => o.energy,
+        other => unreachable!("the table's real output {other} has a value"),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn vr(name: &str) -> u32 {
+        table().iter().find(|v| v.name == name).unwrap().value_reference
+    }
+
+    fn stepping() -> Instance {
+        let mut i = Instance::new();
+        i.enter_initialization(0.0).unwrap();
+        i.exit_initialization().unwrap();
+        i
+    }
+
+    #[test]
+    fn every_table_variable_can_be_read_in_its_type() {
+        let mut i = stepping();
+        i.do_step(0.0, 0.3).unwrap();
+        for v in table() {
+            match v.kind {
+                Kind::Real => assert!(i.get_real(v.value_reference).unwrap().is_finite(), "{}", v.name),
+                Kind::Boolean => {
+                    i.get_boolean(v.value_reference).unwrap();
+                }
+                Kind::Integer => assert!(i.get_integer(v.value_reference).unwrap() >= 0),
+            }
+        }
+    }
+
+    #[test]
+    fn instance_outputs_equal_the_native_walker_s() {
+        let mut i = stepping();
+        let mut w = Walker::new(Params::default()).unwrap();
+        let mut t = 0.0;
+        for _ in 0..700 {
+            i.do_step(t, 1e-3).unwrap();
+            t += 1e-3;
+            let o = w.advance(1e-3, &DeckInput::default()).unwrap();
+            assert_eq!(i.get_real(vr("Fz")).unwrap(), o.grf.z);
+            assert_eq!(i.get_real(vr("py_right")).unwrap(), o.right.contact_point.y);
+        }
+    }
+
+    #[test]
+    fn parameters_are_range_checked_by_name_and_frozen_after_initialization() {
+        let mut i = Instance::new();
+        for (name, value) in [
+            ("m", f64::NAN),
+            ("k", -1.0),
+            ("alpha0", 2.0),
+            ("f_step", f64::INFINITY),
+            ("t_start", -1.0),
+        ] {
+            let e = i.set_real(vr(name), value).unwrap_err();
+            assert!(
+                e.to_string().contains(name) && e.to_string().contains("range"),
+                "{e}"
+            );
+        }
+        i.set_real(vr("k"), 22_000.0).unwrap();
+        assert_eq!(i.get_real(vr("k")).unwrap(), 22_000.0);
+        i.enter_initialization(0.0).unwrap();
+        i.exit_initialization().unwrap();
+        assert!(matches!(
+            i.set_real(vr("k"), 21_000.0),
+            Err(FmiError::WrongMode { .. })
+        ));
+        i.set_real(vr("deck_vz"), 0.01).unwrap();
+        assert!(i.set_real(vr("Fz"), 1.0).is_err());
+        assert!(i.set_real(9999, 1.0).is_err());
+        assert!(
+            i.get_real(vr("push_off")).is_err(),
+            "a Boolean is not read as a real"
+        );
+    }
+
+    #[test]
+    fn calls_in_the_wrong_order_are_errors() {
+        let mut i = Instance::new();
+        assert!(i.do_step(0.0, 1e-3).is_err());
+        assert!(i.exit_initialization().is_err());
+        i.enter_initialization(0.0).unwrap();
+        assert!(i.enter_initialization(0.0).is_err());
+        i.exit_initialization().unwrap();
+        assert!(
+            i.do_step(0.5, 1e-3).is_err(),
+            "the step starts where the instance is"
+        );
+        assert!(i.do_step(0.0, -1e-3).is_err());
+        i.terminate().unwrap();
+        assert!(i.do_step(0.0, 1e-3).is_err());
+        i.reset();
+        assert_eq!(i.mode(), Mode::Instantiated);
+    }
+
+    #[test]
+    fn an_impossible_gait_fails_initialization_and_leaves_the_instance_usable() {
+        let mut i = Instance::new();
+        i.set_real(vr("f_step"), 1.0).unwrap();
+        i.enter_initialization(0.0).unwrap();
+        let e = i.exit_initialization().unwrap_err();
+        assert!(e.to_string().contains("f_step"), "{e}");
+        assert_eq!(i.mode(), Mode::Initialization);
+        i.set_real(vr("f_step"), 1.8).unwrap();
+        i.exit_initialization().unwrap();
+    }
+
+    #[test]
+    fn saved_states_continue_identically() {
+        let mut i = stepping();
+        let mut t = 0.0;
+        for _ in 0..400 {
+            i.do_step(t, 1e-3).unwrap();
+            t += 1e-3;
+        }
+        let saved = i.state();
+        let run = |i: &mut Instance| {
+            let mut t = i.time();
+            (0..600)
+                .map(|_| {
+                    i.do_step(t, 1e-3).unwrap();
+                    t += 1e-3;
+                    i.get_real(vr("Fz")).unwrap()
+                })
+                .collect::<Vec<_>>()
+        };
+        let first = run(&mut i);
+        i.set_state(&saved).unwrap();
+        assert_eq!(first, run(&mut i));
+        let mut other = Instance::new();
+        other.set_state(&saved).unwrap();
+        assert_eq!(first, run(&mut other));
+    }
+}
