@@ -83,6 +83,8 @@ pub enum FmiError {
     },
     Model(WalkerError),
     Time(String),
+    /// Bytes that are not a serialized state of this FMU.
+    BadState(String),
 }
 
 impl std::fmt::Display for FmiError {
@@ -99,7 +101,7 @@ impl std::fmt::Display for FmiError {
                 )
             }
             FmiError::Model(e) => write!(f, "{e}"),
-            FmiError::Time(s) => write!(f, "{s}"),
+            FmiError::Time(s) | FmiError::BadState(s) => write!(f, "{s}"),
         }
     }
 }
@@ -632,5 +634,173 @@ mod tests {
         let mut other = Instance::new();
         other.set_state(&saved).unwrap();
         assert_eq!(first, run(&mut other));
+    }
+}
+
+/// The instance state as bytes (the FMU's serialized state): the values the
+/// instance holds, then the walker's state bytes.
+impl InstanceState {
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let mut out = b"walker3d-fmu".to_vec();
+        let p = &self.params;
+        let reals = [
+            p.m,
+            p.k,
+            p.zeta,
+            p.l0,
+            p.r_foot,
+            p.alpha0,
+            p.f_step,
+            p.theta0,
+            p.phi0,
+            p.theta_dot0,
+            p.phi_dot0,
+            p.g,
+            self.placement.x0,
+            self.placement.y0,
+            self.placement.heading,
+            self.placement.t_start,
+            self.inputs.displacement.x,
+            self.inputs.displacement.y,
+            self.inputs.displacement.z,
+            self.inputs.velocity.x,
+            self.inputs.velocity.y,
+            self.inputs.velocity.z,
+            self.time,
+            self.start_time,
+        ];
+        for x in reals {
+            out.extend_from_slice(&x.to_le_bytes());
+        }
+        out.push(u8::from(p.push_off));
+        out.push(u8::from(p.feedback));
+        out.push(match self.mode {
+            Mode::Instantiated => 0,
+            Mode::Initialization => 1,
+            Mode::Stepping => 2,
+            Mode::Terminated => 3,
+            Mode::Failed => 4,
+        });
+        match &self.walker {
+            Some(w) => {
+                out.push(1);
+                out.extend(w.to_bytes());
+            }
+            None => out.push(0),
+        }
+        out
+    }
+
+    /// Reads bytes written by [`InstanceState::to_bytes`]; anything else is an error.
+    pub fn from_bytes(bytes: &[u8]) -> Result<Self, FmiError> {
+        let bad = |why: &str| FmiError::BadState(format!("not a serialized walker FMU state: {why}"));
+        let rest = bytes.strip_prefix(b"walker3d-fmu").ok_or_else(|| bad("no tag"))?;
+        const REALS: usize = 24;
+        if rest.len() < REALS * 8 + 4 {
+            return Err(bad("too short"));
+        }
+        let (reals, rest) = rest.split_at(REALS * 8);
+        let x: Vec<f64> = reals
+            .chunks_exact(8)
+            .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
+            .collect();
+        let flag = |b: u8| match b {
+            0 => Ok(false),
+            1 => Ok(true),
+            _ => Err(bad("a flag is not 0 or 1")),
+        };
+        let mode = match rest[2] {
+            0 => Mode::Instantiated,
+            1 => Mode::Initialization,
+            2 => Mode::Stepping,
+            3 => Mode::Terminated,
+            4 => Mode::Failed,
+            _ => return Err(bad("unknown mode")),
+        };
+        let walker = match rest[3] {
+            0 if rest.len() == 4 => None,
+            1 => Some(WalkerState::from_bytes(&rest[4..]).map_err(|e| bad(&e.to_string()))?),
+            _ => return Err(bad("the walker part")),
+        };
+        Ok(Self {
+            params: Params {
+                m: x[0],
+                k: x[1],
+                zeta: x[2],
+                l0: x[3],
+                r_foot: x[4],
+                alpha0: x[5],
+                f_step: x[6],
+                theta0: x[7],
+                phi0: x[8],
+                theta_dot0: x[9],
+                phi_dot0: x[10],
+                g: x[11],
+                push_off: flag(rest[0])?,
+                feedback: flag(rest[1])?,
+            },
+            placement: Placement {
+                x0: x[12],
+                y0: x[13],
+                heading: x[14],
+                t_start: x[15],
+            },
+            inputs: DeckInput {
+                displacement: nalgebra::Vector3::new(x[16], x[17], x[18]),
+                velocity: nalgebra::Vector3::new(x[19], x[20], x[21]),
+            },
+            time: x[22],
+            start_time: x[23],
+            mode,
+            walker,
+        })
+    }
+}
+
+#[cfg(test)]
+mod state_tests {
+    use super::*;
+
+    #[test]
+    fn serialized_instance_states_restore_and_continue_identically() {
+        let mut i = Instance::new();
+        i.set_real(2, 21_000.0).unwrap();
+        i.set_real(25, 0.002).unwrap();
+        i.enter_initialization(0.5).unwrap();
+        i.exit_initialization().unwrap();
+        let mut t = 0.5;
+        for _ in 0..300 {
+            i.do_step(t, 1e-3).unwrap();
+            t += 1e-3;
+        }
+        let bytes = i.state().to_bytes();
+        let fz = 32;
+        let run = |i: &mut Instance| {
+            let mut t = i.time();
+            (0..500)
+                .map(|_| {
+                    i.do_step(t, 1e-3).unwrap();
+                    t += 1e-3;
+                    i.get_real(fz).unwrap()
+                })
+                .collect::<Vec<_>>()
+        };
+        let first = run(&mut i);
+        let mut other = Instance::new();
+        other
+            .set_state(&InstanceState::from_bytes(&bytes).unwrap())
+            .unwrap();
+        assert_eq!(
+            other.get_real(2).unwrap(),
+            21_000.0,
+            "parameters travel with the state"
+        );
+        assert_eq!(first, run(&mut other));
+        for n in [0, 10, bytes.len() - 1] {
+            assert!(
+                InstanceState::from_bytes(&bytes[..n]).is_err(),
+                "truncated to {n}"
+            );
+        }
     }
 }
