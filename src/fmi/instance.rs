@@ -130,6 +130,8 @@ pub struct Instance {
     time: f64,
     /// The time at which initialization ended: the walker's clock starts there.
     start_time: f64,
+    /// The start time the host announced (FMI 2.0's fmi2SetupExperiment).
+    experiment_start: f64,
     walker: Option<Walker>,
     /// The outputs at `time`, computed on the first get after a step.
     outputs: Option<Outputs>,
@@ -150,6 +152,7 @@ impl Instance {
             mode: Mode::Instantiated,
             time: 0.0,
             start_time: 0.0,
+            experiment_start: 0.0,
             walker: None,
             outputs: None,
         }
@@ -157,6 +160,13 @@ impl Instance {
 
     pub fn mode(&self) -> Mode {
         self.mode
+    }
+    /// Remembers the start time the host announced before initialization.
+    pub fn set_experiment_start(&mut self, t: f64) {
+        self.experiment_start = t;
+    }
+    pub fn experiment_start(&self) -> f64 {
+        self.experiment_start
     }
     pub fn time(&self) -> f64 {
         self.time
