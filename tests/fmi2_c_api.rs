@@ -12,26 +12,22 @@ use walker3d::{DeckInput, Params, Walker};
 
 static MESSAGES: Mutex<Vec<(c_int, String)>> = Mutex::new(Vec::new());
 
-/// The FMU always logs through "%s" with one string argument: on x86-64 a function
-/// with exactly those arguments receives a variadic call correctly (stable Rust
-/// cannot define a C-variadic function).
+/// The FMU logs its message as the format with no further arguments: on x86-64 a
+/// function with the five fixed arguments receives that variadic call correctly
+/// (stable Rust cannot define a C-variadic function).
 extern "C" fn logger(
     _env: *mut c_void,
     _name: *const c_char,
     status: c_int,
     _category: *const c_char,
-    format: *const c_char,
     message: *const c_char,
 ) {
-    let format = unsafe { CStr::from_ptr(format) }.to_string_lossy();
-    assert_eq!(format, "%s");
     let message = unsafe { CStr::from_ptr(message) }.to_string_lossy().into_owned();
     MESSAGES.lock().unwrap().push((status, message));
 }
 
 fn callbacks() -> Fmi2CallbackFunctions {
-    type Plain =
-        extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char, *const c_char);
+    type Plain = extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char);
     let logger: Fmi2Logger = unsafe { std::mem::transmute::<Plain, Fmi2Logger>(logger as Plain) };
     Fmi2CallbackFunctions {
         logger: Some(logger),

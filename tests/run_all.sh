@@ -1,9 +1,12 @@
 #!/usr/bin/env bash
-# Every test of the project, from a fresh clone on a machine with the Rust toolchain:
-# formatting, lints, and the unit and integration tests (release build: the physics
-# tests walk hundreds of steps). Fails loudly on the first failure.
+# Every test of the project, from a fresh clone on a machine with the Rust toolchain
+# and Python 3: formatting, lints, the Rust unit and integration tests (release
+# build: the physics tests walk hundreds of steps), then the FMU built and driven
+# by fmpy from a virtual environment this script makes under target/. Fails loudly
+# on the first failure.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+TARGET=${CARGO_TARGET_DIR:-target}
 
 echo "== formatting"
 cargo fmt --all --check
@@ -11,3 +14,15 @@ echo "== lints"
 cargo clippy --workspace --all-targets --release -- -D warnings
 echo "== tests"
 cargo test --workspace --release --all-targets
+
+echo "== FMU"
+cargo run --release -q -p fmu_build
+cargo build --release -q --bin walk
+VENV="$TARGET/venv"
+if ! "$VENV/bin/python" -c "import fmpy, pytest" 2>/dev/null; then
+    python3 -m venv "$VENV"
+    "$VENV/bin/python" -m pip install --quiet --upgrade pip
+    "$VENV/bin/python" -m pip install --quiet "fmpy==0.3.32" "pytest==8.*"
+fi
+echo "== fmpy tests"
+"$VENV/bin/python" -m pytest -q tests/python

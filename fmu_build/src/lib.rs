@@ -1,1 +1,59 @@
-//! The FMU packager lands with the FMU issue (#3).
+//! Packages the walker's cdylib as a Co-Simulation FMU: modelDescription.xml at the
+//! root, the binary under the platform folder importers expect, and a documentation
+//! page. FMI 2.0 now; FMI 3.0 follows with its C API.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use model_description::MODEL_IDENTIFIER;
+use walker3d::fmi::variables::table;
+
+/// Writes `<out>/walker3d-fmi2.fmu` from the built shared library; returns its path.
+pub fn package_fmi2(library: &Path, out: &Path) -> std::io::Result<PathBuf> {
+    let xml = model_description::fmi2::xml(&table());
+    let binary = std::fs::read(library)?;
+    std::fs::create_dir_all(out)?;
+    let path = out.join(format!("{MODEL_IDENTIFIER}-fmi2.fmu"));
+    let file = std::fs::File::create(&path)?;
+    let mut zip = zip::ZipWriter::new(file);
+    let options =
+        zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
+    let doc = documentation();
+    let entries: [(String, &[u8]); 3] = [
+        ("modelDescription.xml".into(), xml.as_bytes()),
+        (format!("binaries/linux64/{MODEL_IDENTIFIER}.so"), &binary),
+        ("documentation/index.html".into(), doc.as_bytes()),
+    ];
+    for (name, data) in entries {
+        zip.start_file(name, options).map_err(std::io::Error::other)?;
+        zip.write_all(data)?;
+    }
+    zip.finish().map_err(std::io::Error::other)?;
+    Ok(path)
+}
+
+/// The FMU's documentation page: what it is and its variables.
+fn documentation() -> String {
+    let rows: String = table()
+        .iter()
+        .map(|v| {
+            format!(
+                "<tr><td>{}</td><td>{}</td><td>{:?}</td><td>{}</td><td>{}</td></tr>\n",
+                v.name,
+                v.value_reference,
+                v.causality,
+                v.unit.unwrap_or(""),
+                v.description
+            )
+        })
+        .collect();
+    format!(
+        "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>walker3d</title></head><body>\n\
+         <h1>walker3d: a walking pedestrian</h1>\n\
+         <p>A three-dimensional bipedal spring-damper walker with rolling hemispherical feet. It reports each foot's \
+         ground reaction force on the walker (the load on the structure is minus it) and where it acts; the deck's \
+         displacement and velocity at the walker are its inputs.</p>\n\
+         <table><tr><th>name</th><th>value reference</th><th>causality</th><th>unit</th><th>description</th></tr>\n{rows}</table>\n\
+         </body></html>\n"
+    )
+}

@@ -61,15 +61,16 @@ impl Component {
             return;
         }
         let category = CString::new(category).unwrap_or_default();
-        // The message goes through "%s": a '%' in it is not a format directive.
-        let message = CString::new(message.replace('\0', " ")).unwrap_or_default();
+        // The message is the format, with no arguments (hosts that cannot read C
+        // varargs, as Python's ctypes, see it whole); '%' is escaped for the hosts
+        // that format it.
+        let message = CString::new(message.replace('\0', " ").replace('%', "%%")).unwrap_or_default();
         unsafe {
             logger(
                 self.environment,
                 self.name.as_ptr(),
                 status,
                 category.as_ptr(),
-                c"%s".as_ptr(),
                 message.as_ptr(),
             );
         }
