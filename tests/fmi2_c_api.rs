@@ -189,3 +189,48 @@ fn fmi2_instantiate_refuses_a_stale_guid_and_model_exchange() {
         "2.0"
     );
 }
+
+/// Walks one instance with stiffness `k` for 1 s and returns its vertical force.
+fn walk_instance(k: f64) -> Vec<f64> {
+    let cb = Fmi2CallbackFunctions {
+        logger: None,
+        allocate_memory: None,
+        free_memory: None,
+        step_finished: None,
+        component_environment: std::ptr::null_mut(),
+    };
+    let c = instantiate(&cb);
+    let (kr, fz) = (vr("k"), vr("Fz"));
+    let mut forces = Vec::new();
+    unsafe {
+        assert_eq!(fmi2SetReal(c, &kr, 1, &k), FMI2_OK);
+        assert_eq!(fmi2EnterInitializationMode(c), FMI2_OK);
+        assert_eq!(fmi2ExitInitializationMode(c), FMI2_OK);
+        let mut t = 0.0;
+        for _ in 0..1000 {
+            assert_eq!(fmi2DoStep(c, t, 1e-3, 1), FMI2_OK);
+            t += 1e-3;
+            let mut x = 0.0;
+            assert_eq!(fmi2GetReal(c, &fz, 1, &mut x), FMI2_OK);
+            forces.push(x);
+        }
+        fmi2FreeInstance(c);
+    }
+    forces
+}
+
+#[test]
+fn instances_on_several_threads_give_what_they_give_one_after_another() {
+    let stiffness = [18_000.0, 20_000.0, 22_000.0, 20_000.0];
+    let sequential: Vec<Vec<f64>> = stiffness.iter().map(|&k| walk_instance(k)).collect();
+    let parallel: Vec<Vec<f64>> = std::thread::scope(|s| {
+        let handles: Vec<_> = stiffness
+            .iter()
+            .map(|&k| s.spawn(move || walk_instance(k)))
+            .collect();
+        handles.into_iter().map(|h| h.join().expect("no panic")).collect()
+    });
+    assert!(sequential == parallel, "threads change nothing");
+    assert!(sequential[0] != sequential[2], "and the parameters do");
+    assert!(sequential[1] == sequential[3]);
+}
