@@ -24,5 +24,12 @@ if ! "$VENV/bin/python" -c "import fmpy, pytest" 2>/dev/null; then
     "$VENV/bin/python" -m pip install --quiet --upgrade pip
     "$VENV/bin/python" -m pip install --quiet "fmpy==0.3.32" "pytest==8.*"
 fi
+echo "== 10 000 FMI 2.0 instances under valgrind (no leak, no invalid access)"
+if ! command -v valgrind >/dev/null; then
+    apt-get update -qq && apt-get install -y -qq valgrind
+fi
+cargo build --release -q --example fmi2_loop
+valgrind --leak-check=full --error-exitcode=1 -q "$TARGET/release/examples/fmi2_loop" 10000
+
 echo "== fmpy tests"
 "$VENV/bin/python" -m pytest -q tests/python

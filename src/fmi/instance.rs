@@ -6,7 +6,7 @@ use std::sync::OnceLock;
 
 use crate::fmi::variables::{table, Causality, Kind, Variable};
 use crate::params::{range_of, Params, Placement, Range, Tolerances};
-use crate::walker::{DeckInput, Outputs, Walker, WalkerError, WalkerState};
+use crate::walker::{DeckInput, Gait, Outputs, Walker, WalkerError, WalkerState};
 
 /// Where a value reference leads.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -201,7 +201,7 @@ impl Instance {
         self.require("exit initialization mode", &[Mode::Initialization])?;
         self.start_time = self.time;
         let placement = walker_placement(&self.placement, self.start_time);
-        let walker = Walker::with(self.params, placement, Tolerances::default()).map_err(FmiError::Model)?;
+        let walker = walker_for(&self.params, placement)?;
         self.walker = Some(walker);
         self.outputs = None;
         self.mode = Mode::Stepping;
@@ -466,6 +466,33 @@ impl Instance {
         self.outputs = None;
         Ok(())
     }
+}
+
+/// A walker on the gait of `params`, solved once per parameter set in this process:
+/// a crowd of pedestrians with the same parameters shares one solve.
+fn walker_for(params: &Params, placement: Placement) -> Result<Walker, FmiError> {
+    use std::sync::{Arc, Mutex};
+    static GAITS: Mutex<Vec<(Params, Arc<Gait>)>> = Mutex::new(Vec::new());
+    const KEPT: usize = 64;
+    let tolerances = Tolerances::default();
+    let cached = GAITS
+        .lock()
+        .map(|gaits| gaits.iter().find(|(p, _)| p == params).map(|(_, g)| g.clone()))
+        .unwrap_or(None);
+    let gait = match cached {
+        Some(gait) => gait,
+        None => {
+            let gait = Arc::new(Gait::solve(params, &tolerances).map_err(FmiError::Model)?);
+            if let Ok(mut gaits) = GAITS.lock() {
+                if gaits.len() >= KEPT {
+                    gaits.remove(0);
+                }
+                gaits.push((*params, gait.clone()));
+            }
+            gait
+        }
+    };
+    Walker::from_gait(*params, placement, tolerances, gait).map_err(FmiError::Model)
 }
 
 /// The walker's placement: its clock starts at the FMU's start time.
