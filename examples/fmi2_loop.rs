@@ -8,7 +8,9 @@ use walker3d::fmi::fmi2::*;
 use walker3d::fmi::variables::{table, token};
 
 fn main() {
-    let count: usize = std::env::args().nth(1).map_or(100, |a| a.parse().expect("a count"));
+    let count: usize = std::env::args()
+        .nth(1)
+        .map_or(100, |a| a.parse().expect("a count"));
     let name = CString::new("loop").expect("no NUL");
     let guid = CString::new(token(&table())).expect("no NUL");
     let callbacks = Fmi2CallbackFunctions {
@@ -18,11 +20,23 @@ fn main() {
         step_finished: None,
         component_environment: std::ptr::null_mut(),
     };
-    let fz = table().iter().find(|v| v.name == "Fz").expect("Fz").value_reference;
+    let fz = table()
+        .iter()
+        .find(|v| v.name == "Fz")
+        .expect("Fz")
+        .value_reference;
     let mut total = 0.0;
     for i in 0..count {
         unsafe {
-            let c = fmi2Instantiate(name.as_ptr(), 1, guid.as_ptr(), std::ptr::null(), &callbacks, 0, 0);
+            let c = fmi2Instantiate(
+                name.as_ptr(),
+                1,
+                guid.as_ptr(),
+                std::ptr::null(),
+                &callbacks,
+                0,
+                0,
+            );
             assert!(!c.is_null());
             assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), FMI2_OK);
             assert_eq!(fmi2EnterInitializationMode(c), FMI2_OK);
@@ -40,7 +54,10 @@ fn main() {
                 assert_eq!(fmi2SerializedFMUstateSize(c, state, &mut size), FMI2_OK);
                 let mut bytes = vec![0; size];
                 assert_eq!(fmi2SerializeFMUstate(c, state, bytes.as_mut_ptr(), size), FMI2_OK);
-                assert_eq!(fmi2DeSerializeFMUstate(c, bytes.as_ptr(), size, &mut state), FMI2_OK);
+                assert_eq!(
+                    fmi2DeSerializeFMUstate(c, bytes.as_ptr(), size, &mut state),
+                    FMI2_OK
+                );
                 assert_eq!(fmi2SetFMUstate(c, state), FMI2_OK);
                 assert_eq!(fmi2FreeFMUstate(c, &mut state), FMI2_OK);
             }
