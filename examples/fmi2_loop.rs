@@ -13,13 +13,7 @@ fn main() {
         .map_or(100, |a| a.parse().expect("a count"));
     let name = CString::new("loop").expect("no NUL");
     let guid = CString::new(token(&table())).expect("no NUL");
-    let callbacks = Fmi2CallbackFunctions {
-        logger: None,
-        allocate_memory: None,
-        free_memory: None,
-        step_finished: None,
-        component_environment: std::ptr::null_mut(),
-    };
+    let callbacks = Fmi2CallbackFunctions::silent();
     let fz = table()
         .iter()
         .find(|v| v.name == "Fz")

@@ -151,13 +151,7 @@ fn fmi2_api_walks_like_the_native_walker_and_refuses_bad_calls() {
 
 #[test]
 fn fmi2_instantiate_refuses_a_stale_guid_and_model_exchange() {
-    let cb = Fmi2CallbackFunctions {
-        logger: None,
-        allocate_memory: None,
-        free_memory: None,
-        step_finished: None,
-        component_environment: std::ptr::null_mut(),
-    };
+    let cb = Fmi2CallbackFunctions::silent();
     let name = CString::new("w").unwrap();
     let stale = CString::new("{00000000-0000-0000-0000-000000000000}").unwrap();
     let guid = CString::new(token(&table())).unwrap();
@@ -192,13 +186,7 @@ fn fmi2_instantiate_refuses_a_stale_guid_and_model_exchange() {
 
 /// Walks one instance with stiffness `k` for 1 s and returns its vertical force.
 fn walk_instance(k: f64) -> Vec<f64> {
-    let cb = Fmi2CallbackFunctions {
-        logger: None,
-        allocate_memory: None,
-        free_memory: None,
-        step_finished: None,
-        component_environment: std::ptr::null_mut(),
-    };
+    let cb = Fmi2CallbackFunctions::silent();
     let c = instantiate(&cb);
     let (kr, fz) = (vr("k"), vr("Fz"));
     let mut forces = Vec::new();

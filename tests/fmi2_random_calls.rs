@@ -25,13 +25,7 @@ impl Random {
 #[test]
 fn random_call_sequences_never_crash() {
     let mut rng = Random(0x9e37_79b9_7f4a_7c15);
-    let callbacks = Fmi2CallbackFunctions {
-        logger: None,
-        allocate_memory: None,
-        free_memory: None,
-        step_finished: None,
-        component_environment: std::ptr::null_mut(),
-    };
+    let callbacks = Fmi2CallbackFunctions::silent();
     let name = CString::new("random").unwrap();
     let guid = CString::new(token(&table())).unwrap();
     let mut references: Vec<u32> = table().iter().map(|v| v.value_reference).collect();

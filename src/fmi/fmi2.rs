@@ -43,6 +43,19 @@ pub struct Fmi2CallbackFunctions {
     pub component_environment: Fmi2ComponentEnvironment,
 }
 
+impl Fmi2CallbackFunctions {
+    /// No logger and no memory callbacks (the FMU uses none of the latter).
+    pub fn silent() -> Self {
+        Self {
+            logger: None,
+            allocate_memory: None,
+            free_memory: None,
+            step_finished: None,
+            component_environment: std::ptr::null_mut(),
+        }
+    }
+}
+
 /// What an FMI 2.0 component is: the instance and how to talk to its host.
 struct Component {
     name: CString,
@@ -249,24 +262,26 @@ pub unsafe extern "C" fn fmi2EnterInitializationMode(c: Fmi2Component) -> Fmi2St
     }
 }
 
-#[no_mangle]
-pub unsafe extern "C" fn fmi2ExitInitializationMode(c: Fmi2Component) -> Fmi2Status {
-    unsafe {
-        with(c, |c| {
-            let r = c.instance.exit_initialization();
-            status(c, r)
-        })
-    }
+/// The calls that are one instance method and its status.
+macro_rules! lifecycle {
+    ($($name:ident => $method:ident;)*) => {
+        $(
+            #[no_mangle]
+            pub unsafe extern "C" fn $name(c: Fmi2Component) -> Fmi2Status {
+                unsafe {
+                    with(c, |c| {
+                        let r = c.instance.$method();
+                        status(c, r)
+                    })
+                }
+            }
+        )*
+    };
 }
 
-#[no_mangle]
-pub unsafe extern "C" fn fmi2Terminate(c: Fmi2Component) -> Fmi2Status {
-    unsafe {
-        with(c, |c| {
-            let r = c.instance.terminate();
-            status(c, r)
-        })
-    }
+lifecycle! {
+    fmi2ExitInitializationMode => exit_initialization;
+    fmi2Terminate => terminate;
 }
 
 #[no_mangle]
