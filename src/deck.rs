@@ -1,7 +1,11 @@
-//! The structure's motion under the walker, as seen by the physics: the deck's
-//! height and velocity at the contact, held at constant velocity over a step.
+//! The structure's motion under the walker: what a master gives (its displacement
+//! and velocity at the walker, [`DeckInput`]) and what the physics sees over a step
+//! (the deck's height and velocity, held at constant velocity, [`Deck`]).
 
 use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
+use crate::params::ParamError;
 
 /// Deck motion over one integration interval, in the walker's frame: its height is
 /// z(t) = z_ref + v_z (t − t_ref) and its velocity v is constant (a first-order
@@ -29,5 +33,30 @@ impl Deck {
 impl Default for Deck {
     fn default() -> Self {
         Self::STILL
+    }
+}
+
+/// The structure's motion at the walker's contact, in the structure's frame. Over a
+/// step the deck moves on from `displacement` at `velocity`; a displacement that
+/// differs from where that hold left the deck moves the loaded feet with it at once,
+/// in all three axes (docs/model.md §9).
+#[derive(Clone, Copy, Debug, PartialEq, Default, Serialize, Deserialize)]
+pub struct DeckInput {
+    /// Deck displacement, m.
+    pub displacement: Vector3<f64>,
+    /// Deck velocity, m/s.
+    pub velocity: Vector3<f64>,
+}
+
+impl DeckInput {
+    /// The displacement after `dt` of the hold.
+    pub fn displacement_after(&self, dt: f64) -> Vector3<f64> {
+        self.displacement + self.velocity * dt
+    }
+
+    /// Checks each component against the range of its input variable; the error
+    /// names it (a deck that moves metres a step is no structure one walks on).
+    pub fn validate(&self) -> Result<(), ParamError> {
+        crate::variables::check_deck(self)
     }
 }

@@ -30,7 +30,7 @@ pub mod ix {
 }
 
 /// The two legs. `Left` is index 0.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 pub enum Leg {
     Left = 0,
     Right = 1,
@@ -103,7 +103,7 @@ impl Constants {
 
 /// Which legs carry load and the rest length of each: L = l0 + ρ (t − t_push) for
 /// the trailing leg during push-off, ρ = 0 (L = l0) otherwise.
-#[derive(Clone, Copy, Debug, PartialEq, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct Support {
     pub contact: [bool; 2],
     /// Each leg's rest-length rate ρ (m/s) and the time its push began.

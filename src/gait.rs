@@ -11,7 +11,7 @@ use crate::dynamics::{
 
 /// What the per-step controller sets for the coming half cycle. On the periodic
 /// orbit these are the orbit's own values; feedback only moves them off it.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Control {
     /// Touch-down angle of the swing leg from the vertical, rad.
     pub alpha: f64,
@@ -29,7 +29,7 @@ pub fn touchdown_lateral_offset(k: &Constants, w_y: f64, leg: Leg, control: &Con
 }
 
 /// Which legs are on the ground and which events are armed.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Phase {
     pub support: Support,
     /// The swing leg, once armed for touchdown (after the apex of its half cycle).

@@ -24,7 +24,7 @@ use crate::gait::{
 };
 
 /// Everything that determines the walker's future: plain data, `Copy`.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Core {
     pub t: f64,
     pub y: StateVec,

@@ -13,7 +13,7 @@ use crate::integrate::{advance, Core, Flow, IntegrationError, Observer, Reached,
 /// The state at an apex, relative to the stance foot and mirrored onto right-leg
 /// stance: leg vector d = r − C (m) and horizontal CoM velocity relative to the deck
 /// (m/s); the vertical velocity is zero there by definition.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Apex {
     pub d: Vector3<f64>,
     pub w: Vector2<f64>,

@@ -3,10 +3,12 @@
 
 use std::fmt;
 
+use serde::{Deserialize, Serialize};
+
 /// Physical and gait parameters of one pedestrian. `Default` is the source paper's
 /// parametric-study condition (m 80 kg, k 20 kN/m, ζ 0.04, l0 0.8 m, R 0.3 m, α0 22°)
 /// at a step frequency of 1.8 Hz, at which it walks.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Params {
     /// Body mass, kg.
     pub m: f64,
@@ -79,7 +81,7 @@ pub struct Range {
 }
 
 impl Range {
-    const fn open(min: f64, max: f64, unit: &'static str) -> Self {
+    pub const fn open(min: f64, max: f64, unit: &'static str) -> Self {
         Self {
             min,
             max,
@@ -88,7 +90,7 @@ impl Range {
             unit,
         }
     }
-    const fn closed(min: f64, max: f64, unit: &'static str) -> Self {
+    pub const fn closed(min: f64, max: f64, unit: &'static str) -> Self {
         Self {
             min,
             max,
@@ -132,74 +134,10 @@ impl fmt::Display for ParamError {
 
 impl std::error::Error for ParamError {}
 
-/// The allowed range of every real parameter, by name. Physically meaningful bounds:
-/// a human body and leg, gravity of a planet one might walk on, angles of the chart.
-pub const RANGES: &[(&str, Range)] = &[
-    ("m", Range::closed(10.0, 300.0, "kg")),
-    ("k", Range::closed(1_000.0, 200_000.0, "N/m")),
-    ("zeta", Range::closed(0.0, 0.5, "1")),
-    ("l0", Range::closed(0.3, 1.5, "m")),
-    ("R", Range::closed(0.0, 0.6, "m")),
-    ("alpha0", Range::open(0.0, std::f64::consts::FRAC_PI_2, "rad")),
-    ("f_step", Range::closed(0.5, 4.0, "Hz")),
-    (
-        "theta0",
-        Range::open(-std::f64::consts::FRAC_PI_2, std::f64::consts::FRAC_PI_2, "rad"),
-    ),
-    (
-        "phi0",
-        Range::open(-std::f64::consts::FRAC_PI_2, std::f64::consts::FRAC_PI_2, "rad"),
-    ),
-    ("theta_dot0", Range::closed(-20.0, 20.0, "rad/s")),
-    ("phi_dot0", Range::closed(-500.0, 500.0, "rad/s")),
-    ("g", Range::closed(1.0, 30.0, "m/s2")),
-];
-
-/// The allowed range of the named parameter.
-pub fn range_of(name: &str) -> Option<Range> {
-    RANGES.iter().find(|(n, _)| *n == name).map(|(_, r)| *r)
-}
-
 impl Params {
-    /// The real parameter called `name` (its FMU variable name), to read or set.
-    pub fn value_mut(&mut self, name: &str) -> Option<&mut f64> {
-        Some(match name {
-            "m" => &mut self.m,
-            "k" => &mut self.k,
-            "zeta" => &mut self.zeta,
-            "l0" => &mut self.l0,
-            "R" => &mut self.r_foot,
-            "alpha0" => &mut self.alpha0,
-            "f_step" => &mut self.f_step,
-            "theta0" => &mut self.theta0,
-            "phi0" => &mut self.phi0,
-            "theta_dot0" => &mut self.theta_dot0,
-            "phi_dot0" => &mut self.phi_dot0,
-            "g" => &mut self.g,
-            _ => return None,
-        })
-    }
-
-    /// Every real parameter with its name, in the order of [`RANGES`].
-    pub fn named_values(&self) -> [(&'static str, f64); 12] {
-        let mut copy = *self;
-        std::array::from_fn(|i| {
-            let name = RANGES[i].0;
-            (
-                name,
-                *copy.value_mut(name).expect("every range names a parameter"),
-            )
-        })
-    }
-
     /// Checks every parameter against its range; the error names the first bad one.
     pub fn validate(&self) -> Result<(), ParamError> {
-        for (name, value) in self.named_values() {
-            let range = range_of(name).expect("every parameter has a range");
-            if !range.contains(value) {
-                return Err(ParamError { name, value, range });
-            }
-        }
+        crate::variables::check_model(self)?;
         // The foot must fit under the leg: the CoM stays above the foot's centre.
         let r_max = 0.75 * self.l0;
         if self.r_foot > r_max {
@@ -224,7 +162,7 @@ impl Params {
 }
 
 /// Where the walker is on the structure and when it steps onto it.
-#[derive(Clone, Copy, Debug, PartialEq, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Default, Serialize, Deserialize)]
 pub struct Placement {
     /// Start position of the CoM's ground projection in the structure's frame, m.
     pub x0: f64,
@@ -236,45 +174,9 @@ pub struct Placement {
 }
 
 impl Placement {
-    /// The placement parameter called `name` (its FMU variable name).
-    pub fn value_mut(&mut self, name: &str) -> Option<&mut f64> {
-        Some(match name {
-            "x0" => &mut self.x0,
-            "y0" => &mut self.y0,
-            "heading" => &mut self.heading,
-            "t_start" => &mut self.t_start,
-            _ => return None,
-        })
-    }
-
+    /// Checks every placement parameter against its range; the error names it.
     pub fn validate(&self) -> Result<(), ParamError> {
-        let finite = Range::closed(-1e6, 1e6, "m");
-        for (name, value) in [("x0", self.x0), ("y0", self.y0)] {
-            if !finite.contains(value) {
-                return Err(ParamError {
-                    name,
-                    value,
-                    range: finite,
-                });
-            }
-        }
-        let angle = Range::closed(-10.0, 10.0, "rad");
-        if !angle.contains(self.heading) {
-            return Err(ParamError {
-                name: "heading",
-                value: self.heading,
-                range: angle,
-            });
-        }
-        let time = Range::closed(0.0, 1e7, "s");
-        if !time.contains(self.t_start) {
-            return Err(ParamError {
-                name: "t_start",
-                value: self.t_start,
-                range: time,
-            });
-        }
-        Ok(())
+        crate::variables::check_placement(self)
     }
 }
 

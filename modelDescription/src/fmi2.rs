@@ -154,7 +154,7 @@ pub struct Unknown {
 pub fn listed(table: &[Variable]) -> Vec<Variable> {
     table
         .iter()
-        .filter(|v| v.causality != Causality::Independent)
+        .filter(|v| v.causality() != Causality::Independent)
         .copied()
         .collect()
 }
@@ -168,18 +168,18 @@ pub fn model_description(table: &[Variable]) -> ModelDescription {
             let attributes = Attributes {
                 declared_type: declared_type(v.unit).map(str::to_owned),
                 unit: v.unit.map(str::to_owned),
-                min: v.min,
-                max: v.max,
-                start: start_text(v.start),
+                min: v.min(),
+                max: v.max(),
+                start: start_text(v.start()),
             };
             ScalarVariable {
                 name: v.name.to_owned(),
                 value_reference: v.value_reference,
                 description: v.description.to_owned(),
-                causality: causality(v.causality).to_owned(),
-                variability: variability(v.variability).to_owned(),
-                initial: initial(v.initial),
-                value: match v.kind {
+                causality: causality(v.causality()).to_owned(),
+                variability: variability(v.variability()).to_owned(),
+                initial: initial(v.initial()),
+                value: match v.kind() {
                     Kind::Real => TypedValue::Real(attributes),
                     Kind::Integer => TypedValue::Integer(Attributes {
                         declared_type: None,

@@ -152,15 +152,15 @@ pub fn model_description(table: &[Variable]) -> ModelDescription {
                 name: v.name.to_owned(),
                 value_reference: v.value_reference,
                 description: v.description.to_owned(),
-                causality: causality(v.causality).to_owned(),
-                variability: variability(v.variability).to_owned(),
-                initial: initial(v.initial),
+                causality: causality(v.causality()).to_owned(),
+                variability: variability(v.variability()).to_owned(),
+                initial: initial(v.initial()),
                 unit: v.unit.map(str::to_owned),
-                min: v.min,
-                max: v.max,
-                start: start_text(v.start),
+                min: v.min(),
+                max: v.max(),
+                start: start_text(v.start()),
             };
-            match v.kind {
+            match v.kind() {
                 Kind::Real => TypedVariable::Float64(a),
                 Kind::Integer => TypedVariable::Int64(Attributes {
                     declared_type: None,

@@ -93,7 +93,7 @@ fn used_types(table: &[Variable]) -> Vec<(&'static str, &'static str, &'static s
         .filter(|(unit, _, _)| {
             table
                 .iter()
-                .any(|v| v.kind == Kind::Real && v.unit == Some(*unit))
+                .any(|v| v.kind() == Kind::Real && v.unit == Some(*unit))
         })
         .map(|(unit, name, quantity)| (*name, *quantity, *unit))
         .collect()
@@ -159,7 +159,7 @@ fn outputs(table: &[Variable]) -> impl Iterator<Item = (usize, &Variable)> {
     table
         .iter()
         .enumerate()
-        .filter(|(_, v)| v.causality == Causality::Output)
+        .filter(|(_, v)| v.causality() == Causality::Output)
 }
 
 /// The parameters: what the initial unknowns depend on.
@@ -167,7 +167,7 @@ fn parameters(table: &[Variable]) -> impl Iterator<Item = (usize, &Variable)> {
     table
         .iter()
         .enumerate()
-        .filter(|(_, v)| v.causality == Causality::Parameter)
+        .filter(|(_, v)| v.causality() == Causality::Parameter)
 }
 
 /// A space-separated list, as FMI writes `dependencies`.
@@ -181,7 +181,7 @@ pub fn markdown(table: &[Variable]) -> String {
         "| name | value reference | type | causality | variability | unit | min | max | start | description |\n|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for v in table {
-        let kind = match v.kind {
+        let kind = match v.kind() {
             Kind::Real => "Real",
             Kind::Integer => "Integer",
             Kind::Boolean => "Boolean",
@@ -192,12 +192,12 @@ pub fn markdown(table: &[Variable]) -> String {
             v.name,
             v.value_reference,
             kind,
-            causality(v.causality),
-            variability(v.variability),
+            causality(v.causality()),
+            variability(v.variability()),
             v.unit.unwrap_or(""),
-            opt(v.min),
-            opt(v.max),
-            start_text(v.start).unwrap_or_default(),
+            opt(v.min()),
+            opt(v.max()),
+            start_text(v.start()).unwrap_or_default(),
             v.description
         );
     }

@@ -35,7 +35,7 @@ fn fmi2_description_reads_back_as_the_table() {
     assert!(md.co_simulation.can_get_and_set_fmu_state && md.co_simulation.can_serialize_fmu_state);
     let listed = fmi2::listed(&t);
     assert_eq!(md.model_variables.variables.len(), listed.len());
-    assert!(listed.iter().all(|v| v.causality != Causality::Independent));
+    assert!(listed.iter().all(|v| v.causality() != Causality::Independent));
     for (sv, v) in md.model_variables.variables.iter().zip(&listed) {
         assert_eq!(
             (sv.name.as_str(), sv.value_reference),
@@ -46,9 +46,9 @@ fn fmi2_description_reads_back_as_the_table() {
             fmi2::TypedValue::Integer(a) => (Kind::Integer, a),
             fmi2::TypedValue::Boolean(a) => (Kind::Boolean, a),
         };
-        assert_eq!(kind, v.kind, "{}", v.name);
-        assert_eq!((attributes.min, attributes.max), (v.min, v.max), "{}", v.name);
-        if v.kind == Kind::Real {
+        assert_eq!(kind, v.kind(), "{}", v.name);
+        assert_eq!((attributes.min, attributes.max), (v.min(), v.max()), "{}", v.name);
+        if v.kind() == Kind::Real {
             assert_eq!(attributes.unit.as_deref(), v.unit, "{}", v.name);
         }
     }
@@ -56,7 +56,7 @@ fn fmi2_description_reads_back_as_the_table() {
     let outputs = &md.model_structure.outputs.unknowns;
     assert_eq!(
         outputs.len(),
-        listed.iter().filter(|v| v.causality == Causality::Output).count()
+        listed.iter().filter(|v| v.causality() == Causality::Output).count()
     );
     for u in outputs {
         assert_eq!(listed[u.index - 1].causality, Causality::Output);
@@ -131,8 +131,8 @@ fn fmi3_description_reads_back_as_the_table() {
             fmi3::TypedVariable::Int64(_) => Kind::Integer,
             fmi3::TypedVariable::Boolean(_) => Kind::Boolean,
         };
-        assert_eq!(kind, v.kind, "{}", v.name);
-        assert_eq!((a.min, a.max), (v.min, v.max), "{}", v.name);
+        assert_eq!(kind, v.kind(), "{}", v.name);
+        assert_eq!((a.min(), a.max()), (v.min(), v.max()), "{}", v.name);
     }
     let outputs: Vec<u32> = md
         .model_structure
@@ -142,7 +142,7 @@ fn fmi3_description_reads_back_as_the_table() {
         .collect();
     let expected: Vec<u32> = t
         .iter()
-        .filter(|v| v.causality == Causality::Output)
+        .filter(|v| v.causality() == Causality::Output)
         .map(|v| v.value_reference)
         .collect();
     assert_eq!(
@@ -156,7 +156,7 @@ fn fmi3_description_reads_back_as_the_table() {
         .all(|u| u.dependencies.is_empty()));
     let parameters: Vec<u32> = t
         .iter()
-        .filter(|v| v.causality == Causality::Parameter)
+        .filter(|v| v.causality() == Causality::Parameter)
         .map(|v| v.value_reference)
         .collect();
     for u in &md.model_structure.initial_unknowns {

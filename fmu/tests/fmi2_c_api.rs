@@ -6,8 +6,8 @@
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::sync::Mutex;
 
-use walker3d::fmi::fmi2::*;
-use walker3d::fmi::variables::{table, token, value_reference};
+use walker3d_fmu::fmi2::*;
+use walker3d::variables::{table, token, value_reference};
 use walker3d::{DeckInput, Params, Walker};
 
 static MESSAGES: Mutex<Vec<(c_int, String)>> = Mutex::new(Vec::new());
@@ -221,4 +221,66 @@ fn instances_on_several_threads_give_what_they_give_one_after_another() {
     assert!(sequential == parallel, "threads change nothing");
     assert!(sequential[0] != sequential[2], "and the parameters do");
     assert!(sequential[1] == sequential[3]);
+}
+
+/// Each life-cycle call in each mode the FMU can be in: refused with a message
+/// exactly where `rules::fmi2` does not list the mode, and a refused call changes
+/// nothing (the next allowed call still succeeds).
+#[test]
+fn fmi2_calls_are_refused_exactly_outside_the_modes_of_their_rule() {
+    use walker3d_fmu::instance::Mode;
+    use walker3d_fmu::rules::{fmi2 as rules, Rule};
+    let cb = callbacks();
+    type Call = unsafe fn(Fmi2Component) -> Fmi2Status;
+    unsafe fn setup(c: Fmi2Component) -> Fmi2Status {
+        unsafe { fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0) }
+    }
+    unsafe fn step(c: Fmi2Component) -> Fmi2Status {
+        unsafe { fmi2DoStep(c, 0.0, 1e-3, 1) }
+    }
+    unsafe fn enter(c: Fmi2Component) -> Fmi2Status {
+        unsafe { fmi2EnterInitializationMode(c) }
+    }
+    unsafe fn exit(c: Fmi2Component) -> Fmi2Status {
+        unsafe { fmi2ExitInitializationMode(c) }
+    }
+    unsafe fn terminate(c: Fmi2Component) -> Fmi2Status {
+        unsafe { fmi2Terminate(c) }
+    }
+    let calls: [(Rule, Call); 5] = [
+        (rules::fmi2SetupExperiment, setup),
+        (rules::fmi2EnterInitializationMode, enter),
+        (rules::fmi2ExitInitializationMode, exit),
+        (rules::fmi2DoStep, step),
+        (rules::fmi2Terminate, terminate),
+    ];
+    // How to bring a fresh instance into each mode.
+    let paths: [(Mode, &[Call]); 4] = [
+        (Mode::Instantiated, &[]),
+        (Mode::Initialization, &[enter]),
+        (Mode::Stepping, &[enter, exit]),
+        (Mode::Terminated, &[enter, exit, terminate]),
+    ];
+    for (mode, path) in paths {
+        for (rule, call) in calls {
+            let c = instantiate(&cb);
+            unsafe {
+                for p in path {
+                    assert_eq!(p(c), FMI2_OK);
+                }
+                let status = call(c);
+                if rule.modes.contains(mode) {
+                    assert_eq!(status, FMI2_OK, "{} in {mode:?}: {}", rule.call, last_message());
+                } else {
+                    assert_eq!(status, FMI2_ERROR, "{} in {mode:?}", rule.call);
+                    assert!(last_message().contains("not allowed"), "{}", last_message());
+                    // Nothing changed: the way on from this mode still works.
+                    if mode == Mode::Instantiated {
+                        assert_eq!(enter(c), FMI2_OK);
+                    }
+                }
+                fmi2FreeInstance(c);
+            }
+        }
+    }
 }

@@ -9,9 +9,10 @@
 use std::ffi::{c_char, c_int, c_uint, c_void, CStr, CString};
 use std::panic::catch_unwind;
 
-use crate::fmi::host::{self, strings, Category, Logger, Status, StepEnd, DISCARD, ERROR};
-use crate::fmi::instance::{FmiError, Mode};
-use crate::fmi::variables::{table, token};
+use crate::host::{self, strings, Category, Logger, Status, StepEnd, DISCARD, ERROR};
+use crate::instance::{FmiError, Mode};
+use crate::rules::{self, Rule};
+use walker3d::variables::{table, token};
 
 pub type Fmi2Component = *mut c_void;
 pub type Fmi2ComponentEnvironment = *mut c_void;
@@ -24,7 +25,7 @@ pub type Fmi2String = *const c_char;
 pub type Fmi2Byte = c_char;
 pub type Fmi2Status = Status;
 
-pub use crate::fmi::host::{
+pub use crate::host::{
     DISCARD as FMI2_DISCARD, ERROR as FMI2_ERROR, FATAL as FMI2_FATAL, OK as FMI2_OK, WARNING as FMI2_WARNING,
 };
 const FMI2_CO_SIMULATION: c_int = 1;
@@ -88,8 +89,8 @@ impl Logger for Fmi2Host {
 
 type Component = host::Component<Fmi2Host>;
 
-unsafe fn with(c: Fmi2Component, call: &'static str, body: impl FnOnce(&mut Component) -> Status) -> Status {
-    unsafe { host::with(c, call, body) }
+unsafe fn with(c: Fmi2Component, rule: Rule, body: impl FnOnce(&mut Component) -> Status) -> Status {
+    unsafe { host::with(c, rule, body) }
 }
 
 const PLATFORM: &CStr = c"default";
@@ -177,7 +178,7 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     categories: *const Fmi2String,
 ) -> Fmi2Status {
     unsafe {
-        with(c, "fmi2SetDebugLogging", |c| {
+        with(c, rules::fmi2::fmi2SetDebugLogging, |c| {
             let Some(categories) = strings(categories, n) else {
                 return c.fail(&FmiError::Call("a null category array or name was passed".into()));
             };
@@ -197,13 +198,7 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
     _stop_time: Fmi2Real,
 ) -> Fmi2Status {
     unsafe {
-        with(c, "fmi2SetupExperiment", |c| {
-            if c.instance.mode() != Mode::Instantiated {
-                return c.fail(&FmiError::WrongMode {
-                    call: "fmi2SetupExperiment",
-                    mode: c.instance.mode(),
-                });
-            }
+        with(c, rules::fmi2::fmi2SetupExperiment, |c| {
             // The start time takes effect at fmi2EnterInitializationMode.
             c.instance.set_experiment_start(start_time);
             FMI2_OK
@@ -214,7 +209,7 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
 #[no_mangle]
 pub unsafe extern "C" fn fmi2EnterInitializationMode(c: Fmi2Component) -> Fmi2Status {
     unsafe {
-        with(c, "fmi2EnterInitializationMode", |c| {
+        with(c, rules::fmi2::fmi2EnterInitializationMode, |c| {
             let start = c.instance.experiment_start();
             let r = c.instance.enter_initialization(start);
             c.status(r)
@@ -229,7 +224,7 @@ macro_rules! lifecycle {
             #[no_mangle]
             pub unsafe extern "C" fn $name(c: Fmi2Component) -> Fmi2Status {
                 unsafe {
-                    with(c, stringify!($name), |c| {
+                    with(c, rules::fmi2::$name, |c| {
                         let r = c.instance.$method();
                         c.status(r)
                     })
@@ -256,7 +251,7 @@ macro_rules! get_set {
                 n: usize,
                 values: *mut $t,
             ) -> Fmi2Status {
-                unsafe { with(c, stringify!($get), |c| c.get(vr, n, values, |$i, $r| $get_body)) }
+                unsafe { with(c, rules::fmi2::$get, |c| c.get(vr, n, values, |$i, $r| $get_body)) }
             }
 
             #[no_mangle]
@@ -266,7 +261,7 @@ macro_rules! get_set {
                 n: usize,
                 values: *const $t,
             ) -> Fmi2Status {
-                unsafe { with(c, stringify!($set), |c| c.set(vr, n, values, |$j, $s, $v| $set_body)) }
+                unsafe { with(c, rules::fmi2::$set, |c| c.set(vr, n, values, |$j, $s, $v| $set_body)) }
             }
         )*
     };
@@ -288,7 +283,7 @@ pub unsafe extern "C" fn fmi2GetString(
     n: usize,
     _values: *mut Fmi2String,
 ) -> Fmi2Status {
-    unsafe { with(c, "fmi2GetString", |c| c.none_of_type(vr, n, "String")) }
+    unsafe { with(c, rules::fmi2::fmi2GetString, |c| c.none_of_type(vr, n, "String")) }
 }
 
 #[no_mangle]
@@ -298,22 +293,22 @@ pub unsafe extern "C" fn fmi2SetString(
     n: usize,
     _values: *const Fmi2String,
 ) -> Fmi2Status {
-    unsafe { with(c, "fmi2SetString", |c| c.none_of_type(vr, n, "String")) }
+    unsafe { with(c, rules::fmi2::fmi2SetString, |c| c.none_of_type(vr, n, "String")) }
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetFMUstate(c: Fmi2Component, state: *mut Fmi2FmuState) -> Fmi2Status {
-    unsafe { with(c, "fmi2GetFMUstate", |c| c.get_fmu_state(state)) }
+    unsafe { with(c, rules::fmi2::fmi2GetFMUstate, |c| c.get_fmu_state(state)) }
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetFMUstate(c: Fmi2Component, state: Fmi2FmuState) -> Fmi2Status {
-    unsafe { with(c, "fmi2SetFMUstate", |c| c.set_fmu_state(state)) }
+    unsafe { with(c, rules::fmi2::fmi2SetFMUstate, |c| c.set_fmu_state(state)) }
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2FreeFMUstate(c: Fmi2Component, state: *mut Fmi2FmuState) -> Fmi2Status {
-    unsafe { with(c, "fmi2FreeFMUstate", |c| c.free_fmu_state(state)) }
+    unsafe { with(c, rules::fmi2::fmi2FreeFMUstate, |c| c.free_fmu_state(state)) }
 }
 
 #[no_mangle]
@@ -323,7 +318,7 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     size: *mut usize,
 ) -> Fmi2Status {
     unsafe {
-        with(c, "fmi2SerializedFMUstateSize", |c| {
+        with(c, rules::fmi2::fmi2SerializedFMUstateSize, |c| {
             c.serialized_size(state, size)
         })
     }
@@ -337,7 +332,7 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     size: usize,
 ) -> Fmi2Status {
     unsafe {
-        with(c, "fmi2SerializeFMUstate", |c| {
+        with(c, rules::fmi2::fmi2SerializeFMUstate, |c| {
             c.serialize(state, bytes as *mut u8, size)
         })
     }
@@ -351,7 +346,7 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     state: *mut Fmi2FmuState,
 ) -> Fmi2Status {
     unsafe {
-        with(c, "fmi2DeSerializeFMUstate", |c| {
+        with(c, rules::fmi2::fmi2DeSerializeFMUstate, |c| {
             c.deserialize(bytes as *const u8, size, state)
         })
     }
@@ -365,7 +360,7 @@ pub unsafe extern "C" fn fmi2DoStep(
     _no_set_prior_state: Fmi2Boolean,
 ) -> Fmi2Status {
     unsafe {
-        with(c, "fmi2DoStep", |c| match c.do_step(current, step, false) {
+        with(c, rules::fmi2::fmi2DoStep, |c| match c.do_step(current, step, false) {
             Ok(StepEnd::Full | StepEnd::Early) => FMI2_OK,
             // The simulation cannot go on (fmi2Terminated).
             Ok(StepEnd::WalkEnded(why)) => {
@@ -386,7 +381,7 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(
     // fmi2StatusKind: fmi2DoStepStatus, fmi2PendingStatus, fmi2LastSuccessfulTime, fmi2Terminated.
     const FMI2_TERMINATED: c_int = 3;
     unsafe {
-        with(c, "fmi2GetBooleanStatus", |c| {
+        with(c, rules::fmi2::fmi2GetBooleanStatus, |c| {
             let Some(value) = value.as_mut() else {
                 return c.fail(&FmiError::Call("a null value was passed".into()));
             };
@@ -408,7 +403,7 @@ pub unsafe extern "C" fn fmi2GetRealStatus(
 ) -> Fmi2Status {
     const FMI2_LAST_SUCCESSFUL_TIME: c_int = 2;
     unsafe {
-        with(c, "fmi2GetRealStatus", |c| {
+        with(c, rules::fmi2::fmi2GetRealStatus, |c| {
             let Some(value) = value.as_mut() else {
                 return c.fail(&FmiError::Call("a null value was passed".into()));
             };
@@ -429,7 +424,7 @@ macro_rules! unsupported {
             #[no_mangle]
             pub unsafe extern "C" fn $name(c: Fmi2Component, $($arg: $t),*) -> Fmi2Status {
                 $(let _ = $arg;)*
-                unsafe { with(c, stringify!($name), |c| c.unsupported(stringify!($name))) }
+                unsafe { with(c, rules::fmi2::$name, |c| c.unsupported(stringify!($name))) }
             }
         )*
     };

@@ -17,9 +17,10 @@
 use std::ffi::{c_char, c_void, CStr, CString};
 use std::panic::catch_unwind;
 
-use crate::fmi::fmi2::{c_str, check_token};
-use crate::fmi::host::{self, strings, Category, Logger, Status, StepEnd, DISCARD, ERROR, OK};
-use crate::fmi::instance::FmiError;
+use crate::fmi2::{c_str, check_token};
+use crate::host::{self, strings, Category, Logger, Status, StepEnd, DISCARD, ERROR, OK};
+use crate::instance::FmiError;
+use crate::rules::{self, Rule};
 
 pub type Fmi3Instance = *mut c_void;
 pub type Fmi3InstanceEnvironment = *mut c_void;
@@ -56,8 +57,8 @@ impl Logger for Fmi3Host {
 
 type Component = host::Component<Fmi3Host>;
 
-unsafe fn with(c: Fmi3Instance, call: &'static str, body: impl FnOnce(&mut Component) -> Status) -> Status {
-    unsafe { host::with(c, call, body) }
+unsafe fn with(c: Fmi3Instance, rule: Rule, body: impl FnOnce(&mut Component) -> Status) -> Status {
+    unsafe { host::with(c, rule, body) }
 }
 
 const VERSION: &CStr = c"3.0";
@@ -156,7 +157,7 @@ pub unsafe extern "C" fn fmi3SetDebugLogging(
     categories: *const Fmi3String,
 ) -> Fmi3Status {
     unsafe {
-        with(c, "fmi3SetDebugLogging", |c| {
+        with(c, rules::fmi3::fmi3SetDebugLogging, |c| {
             let Some(categories) = strings(categories, n) else {
                 return c.fail(&FmiError::Call("a null category array or name was passed".into()));
             };
@@ -176,7 +177,7 @@ pub unsafe extern "C" fn fmi3EnterInitializationMode(
     _stop_time: Fmi3Float64,
 ) -> Fmi3Status {
     unsafe {
-        with(c, "fmi3EnterInitializationMode", |c| {
+        with(c, rules::fmi3::fmi3EnterInitializationMode, |c| {
             let r = c.instance.enter_initialization(start_time);
             c.status(r)
         })
@@ -190,7 +191,7 @@ macro_rules! lifecycle {
             #[no_mangle]
             pub unsafe extern "C" fn $name(c: Fmi3Instance) -> Fmi3Status {
                 unsafe {
-                    with(c, stringify!($name), |c| {
+                    with(c, rules::fmi3::$name, |c| {
                         let r = c.instance.$method();
                         c.status(r)
                     })
@@ -220,7 +221,7 @@ macro_rules! get_set {
                 n_values: usize,
             ) -> Fmi3Status {
                 unsafe {
-                    with(c, stringify!($get), |c| match scalars(n, n_values) {
+                    with(c, rules::fmi3::$get, |c| match scalars(n, n_values) {
                         Ok(()) => c.get(vr, n, values, |$i, $r| $get_body),
                         Err(e) => c.fail(&e),
                     })
@@ -236,7 +237,7 @@ macro_rules! get_set {
                 n_values: usize,
             ) -> Fmi3Status {
                 unsafe {
-                    with(c, stringify!($set), |c| match scalars(n, n_values) {
+                    with(c, rules::fmi3::$set, |c| match scalars(n, n_values) {
                         Ok(()) => c.set(vr, n, values, |$j, $s, $v| $set_body),
                         Err(e) => c.fail(&e),
                     })
@@ -276,7 +277,7 @@ macro_rules! no_variables_of {
                 _values: *mut $t,
                 _n_values: usize,
             ) -> Fmi3Status {
-                unsafe { with(c, stringify!($get), |c| c.none_of_type(vr, n, $type_name)) }
+                unsafe { with(c, rules::other(stringify!($get)), |c| c.none_of_type(vr, n, $type_name)) }
             }
 
             #[no_mangle]
@@ -287,7 +288,7 @@ macro_rules! no_variables_of {
                 _values: *const $t,
                 _n_values: usize,
             ) -> Fmi3Status {
-                unsafe { with(c, stringify!($set), |c| c.none_of_type(vr, n, $type_name)) }
+                unsafe { with(c, rules::other(stringify!($set)), |c| c.none_of_type(vr, n, $type_name)) }
             }
         )*
     };
@@ -314,7 +315,7 @@ pub unsafe extern "C" fn fmi3GetBinary(
     _values: *mut *const Fmi3Byte,
     _n_values: usize,
 ) -> Fmi3Status {
-    unsafe { with(c, "fmi3GetBinary", |c| c.none_of_type(vr, n, "Binary")) }
+    unsafe { with(c, rules::other("fmi3GetBinary"), |c| c.none_of_type(vr, n, "Binary")) }
 }
 
 #[no_mangle]
@@ -326,7 +327,7 @@ pub unsafe extern "C" fn fmi3SetBinary(
     _values: *const *const Fmi3Byte,
     _n_values: usize,
 ) -> Fmi3Status {
-    unsafe { with(c, "fmi3SetBinary", |c| c.none_of_type(vr, n, "Binary")) }
+    unsafe { with(c, rules::other("fmi3SetBinary"), |c| c.none_of_type(vr, n, "Binary")) }
 }
 
 #[no_mangle]
@@ -336,7 +337,7 @@ pub unsafe extern "C" fn fmi3GetClock(
     n: usize,
     _values: *mut Fmi3Boolean,
 ) -> Fmi3Status {
-    unsafe { with(c, "fmi3GetClock", |c| c.none_of_type(vr, n, "Clock")) }
+    unsafe { with(c, rules::other("fmi3GetClock"), |c| c.none_of_type(vr, n, "Clock")) }
 }
 
 #[no_mangle]
@@ -346,7 +347,7 @@ pub unsafe extern "C" fn fmi3SetClock(
     n: usize,
     _values: *const Fmi3Boolean,
 ) -> Fmi3Status {
-    unsafe { with(c, "fmi3SetClock", |c| c.none_of_type(vr, n, "Clock")) }
+    unsafe { with(c, rules::other("fmi3SetClock"), |c| c.none_of_type(vr, n, "Clock")) }
 }
 
 /// The outputs have no direct feedthrough (a deck input acts from the next step on),
@@ -358,7 +359,7 @@ pub unsafe extern "C" fn fmi3GetNumberOfVariableDependencies(
     n_dependencies: *mut usize,
 ) -> Fmi3Status {
     unsafe {
-        with(c, "fmi3GetNumberOfVariableDependencies", |c| {
+        with(c, rules::fmi3::fmi3GetNumberOfVariableDependencies, |c| {
             let Some(out) = n_dependencies.as_mut() else {
                 return c.fail(&FmiError::Call("a null nDependencies was passed".into()));
             };
@@ -384,7 +385,7 @@ pub unsafe extern "C" fn fmi3GetVariableDependencies(
     n_dependencies: usize,
 ) -> Fmi3Status {
     unsafe {
-        with(c, "fmi3GetVariableDependencies", |c| {
+        with(c, rules::fmi3::fmi3GetVariableDependencies, |c| {
             match c.instance.output_name(vr) {
                 Ok(_) if n_dependencies == 0 => OK,
                 Ok(name) => c.fail(&FmiError::Call(format!(
@@ -398,17 +399,17 @@ pub unsafe extern "C" fn fmi3GetVariableDependencies(
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetFMUState(c: Fmi3Instance, state: *mut Fmi3FmuState) -> Fmi3Status {
-    unsafe { with(c, "fmi3GetFMUState", |c| c.get_fmu_state(state)) }
+    unsafe { with(c, rules::fmi3::fmi3GetFMUState, |c| c.get_fmu_state(state)) }
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi3SetFMUState(c: Fmi3Instance, state: Fmi3FmuState) -> Fmi3Status {
-    unsafe { with(c, "fmi3SetFMUState", |c| c.set_fmu_state(state)) }
+    unsafe { with(c, rules::fmi3::fmi3SetFMUState, |c| c.set_fmu_state(state)) }
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi3FreeFMUState(c: Fmi3Instance, state: *mut Fmi3FmuState) -> Fmi3Status {
-    unsafe { with(c, "fmi3FreeFMUState", |c| c.free_fmu_state(state)) }
+    unsafe { with(c, rules::fmi3::fmi3FreeFMUState, |c| c.free_fmu_state(state)) }
 }
 
 #[no_mangle]
@@ -418,7 +419,7 @@ pub unsafe extern "C" fn fmi3SerializedFMUStateSize(
     size: *mut usize,
 ) -> Fmi3Status {
     unsafe {
-        with(c, "fmi3SerializedFMUStateSize", |c| {
+        with(c, rules::fmi3::fmi3SerializedFMUStateSize, |c| {
             c.serialized_size(state, size)
         })
     }
@@ -431,7 +432,7 @@ pub unsafe extern "C" fn fmi3SerializeFMUState(
     bytes: *mut Fmi3Byte,
     size: usize,
 ) -> Fmi3Status {
-    unsafe { with(c, "fmi3SerializeFMUState", |c| c.serialize(state, bytes, size)) }
+    unsafe { with(c, rules::fmi3::fmi3SerializeFMUState, |c| c.serialize(state, bytes, size)) }
 }
 
 #[no_mangle]
@@ -442,7 +443,7 @@ pub unsafe extern "C" fn fmi3DeserializeFMUState(
     state: *mut Fmi3FmuState,
 ) -> Fmi3Status {
     unsafe {
-        with(c, "fmi3DeserializeFMUState", |c| {
+        with(c, rules::fmi3::fmi3DeserializeFMUState, |c| {
             c.deserialize(bytes, size, state)
         })
     }
@@ -460,7 +461,7 @@ pub unsafe extern "C" fn fmi3DoStep(
     last_successful_time: *mut Fmi3Float64,
 ) -> Fmi3Status {
     unsafe {
-        with(c, "fmi3DoStep", |c| {
+        with(c, rules::fmi3::fmi3DoStep, |c| {
             let (Some(event), Some(terminate), Some(early), Some(last)) = (
                 event_handling_needed.as_mut(),
                 terminate_simulation.as_mut(),
@@ -507,7 +508,7 @@ macro_rules! unsupported {
             #[no_mangle]
             pub unsafe extern "C" fn $name(c: Fmi3Instance, $($arg: $t),*) -> Fmi3Status {
                 $(let _ = $arg;)*
-                unsafe { with(c, stringify!($name), |c| c.unsupported(stringify!($name))) }
+                unsafe { with(c, rules::other(stringify!($name)), |c| c.unsupported(stringify!($name))) }
             }
         )*
     };

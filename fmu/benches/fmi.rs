@@ -47,12 +47,13 @@ use std::sync::atomic::{AtomicIsize, AtomicUsize, Ordering::Relaxed};
 use criterion::measurement::Measurement;
 use criterion::{Criterion, Throughput};
 use nalgebra::Vector3;
-use walker3d::fmi::fmi2::*;
-use walker3d::fmi::fmi3::*;
-use walker3d::fmi::host::{Component, OK};
-use walker3d::fmi::variables::{table, token, value_reference, Causality, Kind};
+use walker3d_fmu::fmi2::*;
+use walker3d_fmu::fmi3::*;
+use walker3d_fmu::host::{Component, OK};
+use walker3d::variables::{table, token, value_reference, Causality, Kind};
 use walker3d::{DeckInput, Gait, Params, Walker};
 
+#[path = "../../benches/cpu_time/mod.rs"]
 mod cpu_time;
 
 /// Communication step, s.
@@ -147,7 +148,7 @@ fn host_outputs() -> Vec<u32> {
 fn all_real_outputs() -> Vec<u32> {
     table()
         .iter()
-        .filter(|v| v.causality == Causality::Output && v.kind == Kind::Real)
+        .filter(|v| v.causality() == Causality::Output && v.kind() == Kind::Real)
         .map(|v| v.value_reference)
         .collect()
 }

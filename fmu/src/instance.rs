@@ -1,64 +1,23 @@
-//! One co-simulation instance, generic over the FMI version: the allowed order of
-//! calls, get/set by value reference through the variable table, stepping, reset,
-//! and the FMU state. The FMI 2.0 and 3.0 C APIs are thin wrappers over it.
+//! One co-simulation instance, generic over the FMI version: get/set by value
+//! reference through the core's variable table, stepping, reset, and the FMU state.
+//! The FMI 2.0 and 3.0 C APIs are thin wrappers over it; when each call is allowed
+//! is [`crate::rules`]'s, checked before the call reaches the instance.
 
-use std::sync::OnceLock;
+use serde::{Deserialize, Serialize};
+use walker3d::variables::{self, by_reference, Access, Kind, Variable};
+use walker3d::{DeckInput, Gait, Outputs, ParamError, Params, Placement, Range, Tolerances};
+use walker3d::{Walker, WalkerError, WalkerState};
 
-use crate::fmi::variables::{table, Causality, Kind, Variable};
-use crate::params::{range_of, Params, Placement, Range, Tolerances};
-use crate::walker::{DeckInput, Gait, Outputs, Walker, WalkerError, WalkerState};
+use crate::rules::{self, Modes};
 
-/// Where a value reference leads.
-#[derive(Clone, Copy, Debug)]
-enum Slot {
-    Time,
-    /// A real parameter, by name.
-    Parameter(&'static str),
-    Switch(&'static str),
-    /// deck_dx … deck_vz: 0–2 displacement, 3–5 velocity.
-    Input(usize),
-    Output(&'static str),
-    /// A real output and how to read it.
-    RealOutput(&'static str, fn(&Outputs) -> f64),
-}
-
-/// The variable and its slot, by value reference (a table indexed by it: gets and
-/// sets of every output at each step must cost next to nothing).
-fn lookup(vr: u32) -> Option<(&'static Variable, Slot)> {
-    static SLOTS: OnceLock<Vec<Option<(Variable, Slot)>>> = OnceLock::new();
-    let slots = SLOTS.get_or_init(|| {
-        let table = table();
-        let size = table
-            .iter()
-            .map(|v| v.value_reference as usize + 1)
-            .max()
-            .unwrap_or(0);
-        let mut slots = vec![None; size];
-        for v in table {
-            let slot = match (v.causality, v.kind) {
-                (Causality::Independent, _) => Slot::Time,
-                (Causality::Parameter, Kind::Real) => Slot::Parameter(v.name),
-                (Causality::Parameter, _) => Slot::Switch(v.name),
-                (Causality::Input, _) => {
-                    let inputs = ["deck_dx", "deck_dy", "deck_dz", "deck_vx", "deck_vy", "deck_vz"];
-                    Slot::Input(inputs.iter().position(|n| *n == v.name).expect("a deck input"))
-                }
-                (Causality::Output, Kind::Real) => Slot::RealOutput(v.name, real_output(v.name)),
-                (Causality::Output, _) => Slot::Output(v.name),
-            };
-            slots[v.value_reference as usize] = Some((v, slot));
-        }
-        slots
-    });
-    slots
-        .get(vr as usize)
-        .and_then(Option::as_ref)
-        .map(|(v, s)| (v, *s))
+/// The variable behind `vr`.
+fn lookup(vr: u32) -> Result<&'static Variable, FmiError> {
+    by_reference(vr).ok_or(FmiError::UnknownReference(vr))
 }
 
 /// Where the instance is in the life of an FMU (the standards' states that matter
 /// for a Co-Simulation FMU without event mode).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Mode {
     Instantiated,
     Initialization,
@@ -118,8 +77,18 @@ impl std::fmt::Display for FmiError {
 
 impl std::error::Error for FmiError {}
 
+impl From<ParamError> for FmiError {
+    fn from(e: ParamError) -> Self {
+        FmiError::OutOfRange {
+            name: e.name,
+            value: e.value,
+            range: e.range,
+        }
+    }
+}
+
 /// Everything a get/set FMU state call saves: the instance's values and the walker.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct InstanceState {
     params: Params,
     placement: Placement,
@@ -182,8 +151,9 @@ impl Instance {
         self.time
     }
 
-    fn require(&self, call: &'static str, allowed: &[Mode]) -> Result<(), FmiError> {
-        if allowed.contains(&self.mode) {
+    /// An error unless the instance is in one of `allowed` (what `rules` says of `call`).
+    pub fn require(&self, call: &'static str, allowed: Modes) -> Result<(), FmiError> {
+        if allowed.contains(self.mode) {
             Ok(())
         } else {
             Err(FmiError::WrongMode {
@@ -194,7 +164,6 @@ impl Instance {
     }
 
     pub fn enter_initialization(&mut self, start_time: f64) -> Result<(), FmiError> {
-        self.require("enter initialization mode", &[Mode::Instantiated])?;
         if !start_time.is_finite() {
             return Err(FmiError::Call(format!(
                 "the start time must be finite, not {start_time}"
@@ -211,7 +180,6 @@ impl Instance {
     /// Solves the walker's gait from the parameters set; an impossible set is an
     /// error that names the parameter, and the instance stays in initialization.
     pub fn exit_initialization(&mut self) -> Result<(), FmiError> {
-        self.require("exit initialization mode", &[Mode::Initialization])?;
         self.start_time = self.time;
         let placement = walker_placement(&self.placement, self.start_time);
         let walker = walker_for(&self.params, placement)?;
@@ -233,7 +201,6 @@ impl Instance {
     }
 
     fn step(&mut self, current: f64, step: f64, stop_at_contact: bool) -> Result<bool, FmiError> {
-        self.require("do step", &[Mode::Stepping])?;
         if !(step.is_finite() && step > 0.0) {
             return Err(FmiError::Call(format!(
                 "the communication step must be finite and positive, not {step}"
@@ -246,7 +213,9 @@ impl Instance {
                 self.time
             )));
         }
-        let walker = self.walker.as_mut().expect("a stepping instance has its walker");
+        let Some(walker) = self.walker.as_mut() else {
+            return Err(FmiError::Call("there is no walker to step: initialization has not ended".into()));
+        };
         let result = if stop_at_contact {
             walker.advance_to_contact_change(step, &self.inputs)
         } else {
@@ -267,7 +236,6 @@ impl Instance {
     }
 
     pub fn terminate(&mut self) -> Result<(), FmiError> {
-        self.require("terminate", &[Mode::Initialization, Mode::Stepping, Mode::Failed])?;
         self.mode = Mode::Terminated;
         Ok(())
     }
@@ -300,154 +268,97 @@ impl Instance {
     }
 
     pub fn set_real(&mut self, vr: u32, value: f64) -> Result<(), FmiError> {
-        let (v, slot) = lookup(vr).ok_or(FmiError::UnknownReference(vr))?;
-        if v.kind != Kind::Real {
-            return Err(FmiError::WrongType {
-                name: v.name,
-                expected: v.kind,
-            });
-        }
-        match slot {
-            Slot::Parameter(name) => {
-                self.require("set a parameter", &[Mode::Instantiated, Mode::Initialization])?;
-                let range = parameter_range(v);
-                if !range.contains(value) {
-                    return Err(FmiError::OutOfRange { name, value, range });
-                }
-                *self.parameter(name) = value;
-                self.parameters_changed();
-                Ok(())
+        let v = lookup(vr)?;
+        match v.access {
+            Access::Model(field) => {
+                self.set_parameter(v, value)?;
+                *field(&mut self.params) = value;
             }
-            Slot::Input(i) => {
-                self.require(
-                    "set an input",
-                    &[Mode::Instantiated, Mode::Initialization, Mode::Stepping],
-                )?;
-                if !value.is_finite() {
-                    let range = Range {
-                        min: f64::MIN,
-                        max: f64::MAX,
-                        min_open: false,
-                        max_open: false,
-                        unit: "",
-                    };
-                    return Err(FmiError::OutOfRange {
-                        name: v.name,
-                        value,
-                        range,
-                    });
-                }
-                if i < 3 {
-                    self.inputs.displacement[i] = value;
-                } else {
-                    self.inputs.velocity[i - 3] = value;
-                }
+            Access::Placement(field) => {
+                self.set_parameter(v, value)?;
+                *field(&mut self.placement) = value;
+            }
+            Access::Input(field) => {
+                self.require("setting an input", rules::SET_INPUT)?;
+                v.check(value)?;
+                *field(&mut self.inputs) = value;
                 self.outputs = None;
-                Ok(())
             }
-            Slot::Time | Slot::Output(_) | Slot::RealOutput(..) => Err(FmiError::NotSettable {
-                name: v.name,
-                why: "it is not an input or parameter",
-            }),
-            Slot::Switch(_) => Err(FmiError::WrongType {
-                name: v.name,
-                expected: v.kind,
-            }),
+            Access::Time | Access::Real(_) => {
+                return Err(FmiError::NotSettable {
+                    name: v.name,
+                    why: "it is not an input or parameter",
+                })
+            }
+            _ => return Err(wrong_type(v)),
         }
+        Ok(())
     }
 
-    /// A walker solved in initialization mode for the outputs is stale now.
-    fn parameters_changed(&mut self) {
+    /// The checks of setting parameter `v` to `value`; a walker solved in
+    /// initialization mode for the outputs is stale after it.
+    fn set_parameter(&mut self, v: &Variable, value: f64) -> Result<(), FmiError> {
+        self.require("setting a parameter", rules::SET_PARAMETER)?;
+        v.check(value)?;
         self.walker = None;
         self.outputs = None;
-    }
-
-    fn parameter(&mut self, name: &str) -> &mut f64 {
-        let (p, pl) = (&mut self.params, &mut self.placement);
-        p.value_mut(name)
-            .or_else(|| pl.value_mut(name))
-            .unwrap_or_else(|| unreachable!("the table's parameter {name} has a field"))
+        Ok(())
     }
 
     pub fn get_real(&mut self, vr: u32) -> Result<f64, FmiError> {
-        let (v, slot) = lookup(vr).ok_or(FmiError::UnknownReference(vr))?;
-        if v.kind != Kind::Real {
-            return Err(FmiError::WrongType {
-                name: v.name,
-                expected: v.kind,
-            });
-        }
-        Ok(match slot {
-            Slot::Time => self.time,
-            Slot::Parameter(name) => *self.parameter(name),
-            Slot::Input(i) if i < 3 => self.inputs.displacement[i],
-            Slot::Input(i) => self.inputs.velocity[i - 3],
-            Slot::RealOutput(_, read) => read(self.outputs()?),
-            Slot::Output(_) => unreachable!("real outputs are read by their getter"),
-            Slot::Switch(_) => unreachable!("switches are Boolean"),
+        let v = lookup(vr)?;
+        Ok(match v.access {
+            Access::Time => self.time,
+            Access::Model(field) => *field(&mut self.params.clone()),
+            Access::Placement(field) => *field(&mut self.placement.clone()),
+            Access::Input(field) => *field(&mut self.inputs.clone()),
+            Access::Real(read) => read(self.outputs()?),
+            _ => return Err(wrong_type(v)),
         })
     }
 
     pub fn set_boolean(&mut self, vr: u32, value: bool) -> Result<(), FmiError> {
-        let (v, slot) = lookup(vr).ok_or(FmiError::UnknownReference(vr))?;
-        match slot {
-            Slot::Switch(name) => {
-                self.require("set a parameter", &[Mode::Instantiated, Mode::Initialization])?;
-                match name {
-                    "push_off" => self.params.push_off = value,
-                    _ => self.params.feedback = value,
-                }
-                self.parameters_changed();
+        let v = lookup(vr)?;
+        match v.access {
+            Access::Switch(field) => {
+                self.set_parameter(v, f64::from(u8::from(value)))?;
+                *field(&mut self.params) = value;
                 Ok(())
             }
-            Slot::Output(_) if v.kind == Kind::Boolean => Err(FmiError::NotSettable {
+            Access::Boolean(_) => Err(FmiError::NotSettable {
                 name: v.name,
                 why: "it is an output",
             }),
-            _ => Err(FmiError::WrongType {
-                name: v.name,
-                expected: v.kind,
-            }),
+            _ => Err(wrong_type(v)),
         }
     }
 
     pub fn get_boolean(&mut self, vr: u32) -> Result<bool, FmiError> {
-        let (v, slot) = lookup(vr).ok_or(FmiError::UnknownReference(vr))?;
-        match slot {
-            Slot::Switch("push_off") => Ok(self.params.push_off),
-            Slot::Switch(_) => Ok(self.params.feedback),
-            Slot::Output("contact_left") => Ok(self.outputs()?.left.contact),
-            Slot::Output("contact_right") => Ok(self.outputs()?.right.contact),
-            _ => Err(FmiError::WrongType {
-                name: v.name,
-                expected: v.kind,
-            }),
+        let v = lookup(vr)?;
+        match v.access {
+            Access::Switch(field) => Ok(*field(&mut self.params.clone())),
+            Access::Boolean(read) => Ok(read(self.outputs()?)),
+            _ => Err(wrong_type(v)),
         }
     }
 
     pub fn get_integer(&mut self, vr: u32) -> Result<i64, FmiError> {
-        let (v, slot) = lookup(vr).ok_or(FmiError::UnknownReference(vr))?;
-        match slot {
-            Slot::Output("step_count") => Ok(self.outputs()?.step_count as i64),
-            _ => Err(FmiError::WrongType {
-                name: v.name,
-                expected: v.kind,
-            }),
+        let v = lookup(vr)?;
+        match v.access {
+            Access::Integer(read) => Ok(read(self.outputs()?)),
+            _ => Err(wrong_type(v)),
         }
     }
 
     /// No integer variable can be set (step_count is an output).
     pub fn set_integer(&mut self, vr: u32, _value: i64) -> Result<(), FmiError> {
-        let (v, _) = lookup(vr).ok_or(FmiError::UnknownReference(vr))?;
-        Err(match v.kind {
+        let v = lookup(vr)?;
+        Err(match v.kind() {
             Kind::Integer => FmiError::NotSettable {
                 name: v.name,
                 why: "it is an output",
             },
-            _ => FmiError::WrongType {
-                name: v.name,
-                expected: v.kind,
-            },
+            _ => wrong_type(v),
         })
     }
 
@@ -455,23 +366,25 @@ impl Instance {
     /// on `vr`.
     pub fn not_of_type(&self, vr: u32, type_name: &str) -> FmiError {
         match lookup(vr) {
-            Some((v, _)) => FmiError::Call(format!(
+            Ok(v) => FmiError::Call(format!(
                 "variable {} is of type {:?}, not {type_name}",
-                v.name, v.kind
+                v.name,
+                v.kind()
             )),
-            None => FmiError::UnknownReference(vr),
+            Err(e) => e,
         }
     }
 
     /// The name of the output behind `vr`, or the error that it is not one.
     pub fn output_name(&self, vr: u32) -> Result<&'static str, FmiError> {
-        match lookup(vr) {
-            Some((_, Slot::Output(name) | Slot::RealOutput(name, _))) => Ok(name),
-            Some((v, _)) => Err(FmiError::Call(format!(
+        let v = lookup(vr)?;
+        if v.causality() == variables::Causality::Output {
+            Ok(v.name)
+        } else {
+            Err(FmiError::Call(format!(
                 "variable {} is not an output: only outputs have dependencies",
                 v.name
-            ))),
-            None => Err(FmiError::UnknownReference(vr)),
+            )))
         }
     }
 
@@ -518,15 +431,12 @@ impl Instance {
     }
 }
 
-/// The range a real parameter is checked against when it is set.
-fn parameter_range(v: &Variable) -> Range {
-    range_of(v.name).unwrap_or(Range {
-        min: v.min.expect("placement parameters have a min"),
-        max: v.max.expect("and a max"),
-        min_open: false,
-        max_open: false,
-        unit: v.unit.unwrap_or(""),
-    })
+/// The error for a get or set of `v` in another type than its own.
+fn wrong_type(v: &Variable) -> FmiError {
+    FmiError::WrongType {
+        name: v.name,
+        expected: v.kind(),
+    }
 }
 
 /// A walker on the gait of `params`, solved once per parameter set in this process:
@@ -569,22 +479,12 @@ fn walker_placement(placement: &Placement, start_time: f64) -> Placement {
     }
 }
 
-/// How a real output is read from the outputs (the report's columns are the one
-/// mapping from names to values).
-fn real_output(name: &str) -> fn(&Outputs) -> f64 {
-    crate::report::COLUMNS
-        .iter()
-        .find(|(n, _)| *n == name)
-        .map(|(_, read)| *read)
-        .unwrap_or_else(|| unreachable!("the table's real output {name} is a report column"))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
     fn vr(name: &str) -> u32 {
-        crate::fmi::variables::value_reference(name).unwrap()
+        walker3d::variables::value_reference(name).unwrap()
     }
 
     fn stepping() -> Instance {
@@ -598,8 +498,8 @@ mod tests {
     fn every_table_variable_can_be_read_in_its_type() {
         let mut i = stepping();
         i.do_step(0.0, 0.3).unwrap();
-        for v in table() {
-            match v.kind {
+        for v in walker3d::variables::VARIABLES {
+            match v.kind() {
                 Kind::Real => assert!(i.get_real(v.value_reference).unwrap().is_finite(), "{}", v.name),
                 Kind::Boolean => {
                     i.get_boolean(v.value_reference).unwrap();
@@ -686,20 +586,15 @@ mod tests {
     }
 
     #[test]
-    fn calls_in_the_wrong_order_are_errors() {
+    fn a_step_starts_where_the_instance_is_and_goes_forward() {
         let mut i = Instance::new();
-        assert!(i.do_step(0.0, 1e-3).is_err());
-        assert!(i.exit_initialization().is_err());
+        assert!(i.do_step(0.0, 1e-3).is_err(), "no walker before initialization");
         i.enter_initialization(0.0).unwrap();
-        assert!(i.enter_initialization(0.0).is_err());
         i.exit_initialization().unwrap();
-        assert!(
-            i.do_step(0.5, 1e-3).is_err(),
-            "the step starts where the instance is"
-        );
+        assert!(i.do_step(0.5, 1e-3).is_err(), "the step starts where the instance is");
         assert!(i.do_step(0.0, -1e-3).is_err());
-        i.terminate().unwrap();
-        assert!(i.do_step(0.0, 1e-3).is_err());
+        assert!(i.do_step(0.0, f64::NAN).is_err());
+        i.do_step(0.0, 1e-3).unwrap();
         i.reset().unwrap();
         assert_eq!(i.mode(), Mode::Instantiated);
     }
@@ -744,168 +639,19 @@ mod tests {
     }
 }
 
-/// The instance state as bytes (the FMU's serialized state): the values the
-/// instance holds, then the walker's state bytes.
 impl InstanceState {
-    pub fn to_bytes(&self) -> Vec<u8> {
-        let mut out = b"walker3d-fmu".to_vec();
-        let p = &self.params;
-        let reals = [
-            p.m,
-            p.k,
-            p.zeta,
-            p.l0,
-            p.r_foot,
-            p.alpha0,
-            p.f_step,
-            p.theta0,
-            p.phi0,
-            p.theta_dot0,
-            p.phi_dot0,
-            p.g,
-            self.placement.x0,
-            self.placement.y0,
-            self.placement.heading,
-            self.placement.t_start,
-            self.inputs.displacement.x,
-            self.inputs.displacement.y,
-            self.inputs.displacement.z,
-            self.inputs.velocity.x,
-            self.inputs.velocity.y,
-            self.inputs.velocity.z,
-            self.time,
-            self.start_time,
-        ];
-        for x in reals {
-            out.extend_from_slice(&x.to_le_bytes());
-        }
-        out.push(u8::from(p.push_off));
-        out.push(u8::from(p.feedback));
-        out.push(match self.mode {
-            Mode::Instantiated => 0,
-            Mode::Initialization => 1,
-            Mode::Stepping => 2,
-            Mode::Terminated => 3,
-            Mode::Failed => 4,
-        });
-        match &self.walker {
-            Some(w) => {
-                out.push(1);
-                out.extend(w.to_bytes());
-            }
-            None => out.push(0),
-        }
-        // A checksum, so that bytes damaged in a host's storage are refused rather
-        // than continued from.
-        let sum = fnv1a(&out);
-        out.extend_from_slice(&sum.to_le_bytes());
-        out
-    }
-
-    /// Reads bytes written by [`InstanceState::to_bytes`]; anything else is an error.
-    pub fn from_bytes(bytes: &[u8]) -> Result<Self, FmiError> {
-        let bad = |why: &str| FmiError::BadState(format!("not a serialized walker FMU state: {why}"));
-        let rest = bytes.strip_prefix(b"walker3d-fmu").ok_or_else(|| bad("no tag"))?;
-        if bytes.len() < 8 + 12 {
-            return Err(bad("too short"));
-        }
-        let (body, sum) = bytes.split_at(bytes.len() - 8);
-        if fnv1a(body).to_le_bytes() != sum {
-            return Err(bad("its checksum does not match (damaged bytes)"));
-        }
-        let rest = &rest[..rest.len() - 8];
-        const REALS: usize = 24;
-        if rest.len() < REALS * 8 + 4 {
-            return Err(bad("too short"));
-        }
-        let (reals, rest) = rest.split_at(REALS * 8);
-        let x: Vec<f64> = reals
-            .chunks_exact(8)
-            .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
-            .collect();
-        let flag = |b: u8| match b {
-            0 => Ok(false),
-            1 => Ok(true),
-            _ => Err(bad("a flag is not 0 or 1")),
-        };
-        let mode = match rest[2] {
-            0 => Mode::Instantiated,
-            1 => Mode::Initialization,
-            2 => Mode::Stepping,
-            3 => Mode::Terminated,
-            4 => Mode::Failed,
-            _ => return Err(bad("unknown mode")),
-        };
-        let walker = match rest[3] {
-            0 if rest.len() == 4 => None,
-            1 => Some(WalkerState::from_bytes(&rest[4..]).map_err(|e| bad(&e.to_string()))?),
-            _ => return Err(bad("the walker part")),
-        };
-        Self {
-            params: Params {
-                m: x[0],
-                k: x[1],
-                zeta: x[2],
-                l0: x[3],
-                r_foot: x[4],
-                alpha0: x[5],
-                f_step: x[6],
-                theta0: x[7],
-                phi0: x[8],
-                theta_dot0: x[9],
-                phi_dot0: x[10],
-                g: x[11],
-                push_off: flag(rest[0])?,
-                feedback: flag(rest[1])?,
-            },
-            placement: Placement {
-                x0: x[12],
-                y0: x[13],
-                heading: x[14],
-                t_start: x[15],
-            },
-            inputs: DeckInput {
-                displacement: nalgebra::Vector3::new(x[16], x[17], x[18]),
-                velocity: nalgebra::Vector3::new(x[19], x[20], x[21]),
-            },
-            time: x[22],
-            start_time: x[23],
-            mode,
-            walker,
-        }
-        .checked()
-        .map_err(|why| bad(&why))
-    }
-
     /// What every state this FMU writes satisfies: finite values, parameters in their
     /// ranges, a walker in the modes that step, and the walker's clock where the
     /// instance's is (a state that broke these would step into NaN or for ever).
-    fn checked(self) -> Result<Self, String> {
+    pub(crate) fn checked(self) -> Result<Self, String> {
         // Each parameter as setting it checks it (a set whose gait cannot be solved is
-        // a state an instance in initialization mode can have).
-        let mut probe = Instance::new();
-        (probe.params, probe.placement) = (self.params, self.placement);
-        for v in table()
-            .iter()
-            .filter(|v| v.causality == Causality::Parameter && v.kind == Kind::Real)
-        {
-            let value = *probe.parameter(v.name);
-            let range = parameter_range(v);
-            if !range.contains(value) {
-                return Err(FmiError::OutOfRange {
-                    name: v.name,
-                    value,
-                    range,
-                }
-                .to_string());
-            }
-        }
-        let inputs = self.inputs.displacement.iter().chain(self.inputs.velocity.iter());
-        if !inputs
-            .chain([&self.time, &self.start_time])
-            .all(|x| x.is_finite())
-        {
-            return Err("an input or time is not finite".into());
+        // a state an instance in initialization mode can have), and each input.
+        let ranges = variables::check_model(&self.params)
+            .and(variables::check_placement(&self.placement))
+            .and(variables::check_deck(&self.inputs));
+        ranges.map_err(|e| FmiError::from(e).to_string())?;
+        if !(self.time.is_finite() && self.start_time.is_finite()) {
+            return Err("a time is not finite".into());
         }
         match (&self.walker, self.mode) {
             (None, Mode::Stepping | Mode::Failed) => {
@@ -925,13 +671,6 @@ impl InstanceState {
         }
         Ok(self)
     }
-}
-
-/// FNV-1a, 64 bits: a checksum of the serialized state.
-fn fnv1a(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, b| {
-        (h ^ u64::from(*b)).wrapping_mul(0x0000_0100_0000_01b3)
-    })
 }
 
 #[cfg(test)]

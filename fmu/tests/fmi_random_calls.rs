@@ -15,10 +15,10 @@ use std::fmt::Debug;
 use std::marker::PhantomData;
 use std::ptr::{null, null_mut};
 
-use walker3d::fmi::fmi2::*;
-use walker3d::fmi::fmi3::*;
-use walker3d::fmi::host::{DISCARD, ERROR, FATAL, OK};
-use walker3d::fmi::variables::{table, token, Causality, Kind, Start};
+use walker3d_fmu::fmi2::*;
+use walker3d_fmu::fmi3::*;
+use walker3d_fmu::host::{DISCARD, ERROR, FATAL, OK};
+use walker3d::variables::{table, token, Causality, Kind, Start};
 
 type Handle = *mut c_void;
 type Status = i32;
@@ -586,12 +586,12 @@ impl<V: Api> Driver<V> {
         references.extend([9999, u32::MAX]);
         let real_outputs = table
             .iter()
-            .filter(|v| v.causality == Causality::Output && v.kind == Kind::Real)
+            .filter(|v| v.causality() == Causality::Output && v.kind() == Kind::Real)
             .map(|v| v.value_reference)
             .collect();
         let parameters = table
             .iter()
-            .filter_map(|v| match (v.causality, v.start, v.min, v.max) {
+            .filter_map(|v| match (v.causality(), v.start(), v.min(), v.max()) {
                 (Causality::Parameter, Some(Start::Real(start)), Some(min), Some(max)) => {
                     Some((v.value_reference, start, min, max))
                 }

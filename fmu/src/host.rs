@@ -5,8 +5,9 @@
 use std::ffi::{c_int, c_void, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
-use crate::fmi::instance::{FmiError, Instance, InstanceState, Mode};
-use crate::fmi::variables::LOG_CATEGORIES;
+use crate::instance::{FmiError, Instance, InstanceState, Mode};
+use crate::rules::Rule;
+use crate::LOG_CATEGORIES;
 
 /// `fmi2Status` and `fmi3Status` have the same values.
 pub type Status = c_int;
@@ -322,22 +323,23 @@ impl<L: Logger> Component<L> {
     }
 }
 
-/// Runs `body` on the component behind `c`, catching panics; a null component is an
-/// error (there is no one to tell). `call` is logged under `logAll`.
+/// Runs `body` on the component behind `c` if `rule` allows the call in the
+/// component's mode, catching panics; a null component is an error (there is no one
+/// to tell). The call is logged under `logAll`.
 ///
 /// # Safety
 /// `c` is null or a component of logger type `L` this library handed out.
-pub unsafe fn with<L: Logger>(
-    c: *mut c_void,
-    call: &'static str,
-    body: impl FnOnce(&mut Component<L>) -> Status,
-) -> Status {
+pub unsafe fn with<L: Logger>(c: *mut c_void, rule: Rule, body: impl FnOnce(&mut Component<L>) -> Status) -> Status {
     if c.is_null() {
         return ERROR;
     }
     let component = unsafe { &mut *(c as *mut Component<L>) };
+    let call = rule.call;
     if component.enabled[Category::All as usize] {
         component.log(OK, Category::All, call);
+    }
+    if let Err(e) = component.instance.require(call, rule.modes) {
+        return component.fail(&e);
     }
     match catch_unwind(AssertUnwindSafe(|| body(component))) {
         Ok(status) => status,

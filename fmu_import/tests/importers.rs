@@ -460,9 +460,9 @@ fn layout() -> &'static Layout {
             integers: Vec::new(),
             booleans: Vec::new(),
         };
-        for v in table().into_iter().filter(|v| v.causality == Causality::Output) {
+        for v in table().into_iter().filter(|v| v.causality() == Causality::Output) {
             let column = (l.names.len(), v.value_reference);
-            match v.kind {
+            match v.kind() {
                 Kind::Real => l.reals.push(column),
                 Kind::Integer => l.integers.push(column),
                 Kind::Boolean => l.booleans.push(column),

@@ -1,0 +1,126 @@
+//! The serialized FMU state: a tag and a format version, then the instance state
+//! (its values and the walker's whole state), encoded with serde in postcard's
+//! compact format and closed by a CRC-32 of everything before it. Bytes damaged in a
+//! host's storage fail the checksum; bytes of another format or version are named as
+//! such; a state no instance can reach is refused by [`InstanceState::checked`].
+
+use serde::{Deserialize, Serialize};
+
+use crate::instance::{FmiError, InstanceState};
+
+/// What the bytes start with, so that a foreign buffer is recognised as one.
+const TAG: [u8; 8] = *b"walker3d";
+/// Raised whenever the encoded state changes shape.
+const VERSION: u16 = 2;
+const CRC: crc::Crc<u32> = crc::Crc::<u32>::new(&crc::CRC_32_ISO_HDLC);
+
+#[derive(Serialize, Deserialize)]
+struct Header {
+    tag: [u8; 8],
+    version: u16,
+}
+
+#[derive(Serialize)]
+struct Written<'a> {
+    header: Header,
+    state: &'a InstanceState,
+}
+
+#[derive(Deserialize)]
+struct Read {
+    /// Read and checked on its own first.
+    _header: Header,
+    state: InstanceState,
+}
+
+fn bad(why: impl std::fmt::Display) -> FmiError {
+    FmiError::BadState(format!("not a serialized walker FMU state: {why}"))
+}
+
+impl InstanceState {
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let written = Written {
+            header: Header { tag: TAG, version: VERSION },
+            state: self,
+        };
+        postcard::to_stdvec_crc32(&written, CRC.digest()).expect("an instance state always encodes")
+    }
+
+    /// Reads bytes written by [`InstanceState::to_bytes`]; anything else is an error.
+    pub fn from_bytes(bytes: &[u8]) -> Result<Self, FmiError> {
+        // The header first, to say "another format" or "another version" plainly.
+        let (header, _) = postcard::take_from_bytes::<Header>(bytes).map_err(|_| bad("too short"))?;
+        if header.tag != TAG {
+            return Err(bad("it does not start with this FMU's tag"));
+        }
+        if header.version != VERSION {
+            return Err(bad(format!(
+                "format version {}, this FMU reads version {VERSION}",
+                header.version
+            )));
+        }
+        let (read, rest): (Read, _) = postcard::take_from_bytes_crc32(bytes, CRC.digest())
+            .map_err(|e| bad(format!("damaged or truncated bytes ({e})")))?;
+        if !rest.is_empty() {
+            return Err(bad(format!("{} bytes after the checksum", rest.len())));
+        }
+        read.state.checked().map_err(bad)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::instance::Instance;
+
+    fn walked() -> InstanceState {
+        let mut i = Instance::new();
+        i.enter_initialization(0.0).unwrap();
+        i.exit_initialization().unwrap();
+        let mut t = 0.0;
+        for _ in 0..300 {
+            i.do_step(t, 1e-3).unwrap();
+            t += 1e-3;
+        }
+        i.state()
+    }
+
+    #[test]
+    fn damaged_bytes_are_refused_wherever_the_damage_is() {
+        let bytes = walked().to_bytes();
+        for at in 0..bytes.len() {
+            for flip in [0x01, 0x10, 0x80] {
+                let mut damaged = bytes.clone();
+                damaged[at] ^= flip;
+                let e = InstanceState::from_bytes(&damaged).unwrap_err().to_string();
+                assert!(e.contains("not a serialized"), "byte {at}: {e}");
+            }
+        }
+        for n in 0..bytes.len() {
+            assert!(InstanceState::from_bytes(&bytes[..n]).is_err(), "truncated to {n}");
+        }
+        let mut longer = bytes.clone();
+        longer.push(0);
+        assert!(InstanceState::from_bytes(&longer).is_err(), "a byte too many");
+    }
+
+    #[test]
+    fn another_format_or_version_is_named_as_such() {
+        let bytes = walked().to_bytes();
+        let mut foreign = bytes.clone();
+        foreign[0] = b'x';
+        let e = InstanceState::from_bytes(&foreign).unwrap_err().to_string();
+        assert!(e.contains("tag"), "{e}");
+        let mut newer = bytes;
+        newer[8] = VERSION as u8 + 1;
+        let e = InstanceState::from_bytes(&newer).unwrap_err().to_string();
+        assert!(e.contains("version"), "{e}");
+    }
+
+    #[test]
+    fn a_state_round_trips_exactly() {
+        let state = walked();
+        let back = InstanceState::from_bytes(&state.to_bytes()).unwrap();
+        assert_eq!(format!("{back:?}"), format!("{state:?}"));
+    }
+}

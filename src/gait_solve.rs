@@ -1,0 +1,228 @@
+//! The periodic gait of a parameter set (docs/model.md §6-7): the shooting solve of
+//! the mirrored apex-to-apex map from the paper's initial state or from the step
+//! frequency, continuation from the default walker's gait when neither converges,
+//! the balance feedback designed on it, and advice when no gait exists.
+
+use nalgebra::{Vector2, Vector3};
+
+use crate::angles::{leg_angle_rates, leg_angles, leg_from_angles};
+use crate::control::Feedback;
+use crate::dynamics::Constants;
+use crate::gait::Control;
+use crate::integrate::Settings;
+use crate::orbit::{self, Apex, GaitError, Orbit, OrbitSpec};
+use crate::params::{Params, Tolerances};
+use crate::variables::{Access, VARIABLES};
+use crate::walker::WalkerError;
+
+/// The solved periodic gait and the feedback that holds the walker on it; shared
+/// (read-only) by every walker built from the same parameters.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Gait {
+    /// The parameters it was solved for.
+    pub params: Params,
+    pub orbit: Orbit,
+    pub feedback: Option<Feedback>,
+    /// Mean walking speed, m/s; step length and width, m.
+    pub speed: f64,
+    pub step_length: f64,
+    pub step_width: f64,
+    /// The apex in the paper's coordinates: leg length, θ0, φ0, θ̇0, φ̇0.
+    pub apex_length: f64,
+    pub theta0: f64,
+    pub phi0: f64,
+    pub theta_dot0: f64,
+    pub phi_dot0: f64,
+}
+
+impl Gait {
+    /// Solves the periodic gait of `params` (docs/model.md §6–7).
+    pub fn solve(params: &Params, tolerances: &Tolerances) -> Result<Self, WalkerError> {
+        params.validate()?;
+        let k = Constants::new(params);
+        if params.zeta > 0.0 && !params.push_off {
+            return Err(WalkerError::NoGait(format!(
+                "with damping (zeta = {}) and no push-off the walker loses energy every step and \
+                 has no periodic gait: set zeta = 0 or enable push_off",
+                params.zeta
+            )));
+        }
+        let settings = Settings {
+            rtol: tolerances.orbit_rtol,
+            atol: tolerances.orbit_rtol * 0.1,
+        };
+        let orbit = find_orbit(params, &settings, tolerances.orbit_tol)
+            .map_err(|e| no_gait_message(params, &settings, tolerances.orbit_tol, e))?;
+        let feedback = if params.feedback {
+            Some(
+                Feedback::design(&k, &orbit, params.push_off, &settings).map_err(|e| {
+                    WalkerError::NoGait(format!(
+                        "the periodic gait at f_step = {} Hz cannot be balanced: {e}",
+                        params.f_step
+                    ))
+                })?,
+            )
+        } else {
+            None
+        };
+        let hc = &orbit.half_cycle;
+        let d = orbit.apex.d;
+        let ratio = k.r_foot / d.norm();
+        let w = Vector3::new(orbit.apex.w.x, orbit.apex.w.y, 0.0);
+        let d_dot = (w + d.normalize() * (ratio * w.z)) / (1.0 + ratio * d.z / d.norm());
+        let (theta0, phi0) = leg_angles(&d);
+        let (theta_dot0, phi_dot0) = leg_angle_rates(&d, &d_dot);
+        Ok(Self {
+            params: *params,
+            speed: hc.foot_step.x / hc.period,
+            step_length: hc.foot_step.x,
+            step_width: hc.foot_step.y.abs(),
+            apex_length: d.norm(),
+            theta0,
+            phi0,
+            theta_dot0,
+            phi_dot0,
+            feedback,
+            orbit,
+        })
+    }
+}
+
+fn orbit_spec(params: &Params, push_enabled: bool) -> OrbitSpec {
+    OrbitSpec {
+        lateral_ratio: params.theta0.sin() * params.phi0.sin(),
+        alpha: params.alpha0,
+        f_step: params.f_step,
+        push_enabled,
+    }
+}
+
+/// The shooting solve from the paper's initial state (θ0, φ0, θ̇0, φ̇0) and, failing
+/// that, from a start built from the step frequency.
+fn solve_direct(params: &Params, settings: &Settings, tol: f64) -> Result<Orbit, GaitError> {
+    let k = Constants::new(params);
+    let spec = orbit_spec(params, params.push_off);
+    let l_guess = params.l0 - 0.7 * params.weight() / params.k;
+    let control = Control {
+        alpha: params.alpha0,
+        step_offset: 0.6 * l_guess * spec.lateral_ratio,
+        push_rate: 0.04,
+    };
+    let paper = {
+        let l_dot = l_guess * params.theta_dot0 * params.theta0.tan();
+        let (d, d_dot) = leg_from_angles(
+            l_guess,
+            params.theta0,
+            params.phi0,
+            l_dot,
+            params.theta_dot0,
+            params.phi_dot0,
+        );
+        let w = d_dot * (1.0 + k.r_foot * d.z / (l_guess * l_guess));
+        Apex {
+            d,
+            w: Vector2::new(w.x, w.y),
+        }
+    };
+    // Step length ≈ 2 l0 sin α0 less the double-support overlap: speed ≈ 0.85 that f_step.
+    let speed = 0.85 * 2.0 * params.l0 * params.alpha0.sin() * params.f_step;
+    let physical = Apex {
+        d: Vector3::new(0.0, spec.lateral_ratio * l_guess, l_guess),
+        w: Vector2::new(speed, 0.0),
+    };
+    orbit::solve(&k, &spec, (&paper, &control), settings, tol)
+        .or_else(|_| orbit::solve(&k, &spec, (&physical, &control), settings, tol))
+}
+
+/// The parameters a fraction λ of the way from `a` to `b` (the real ones; the
+/// switches are b's).
+fn blend(a: &Params, b: &Params, lambda: f64) -> Params {
+    let (mut a, mut b) = (*a, *b);
+    let mut mixed = b;
+    for v in VARIABLES {
+        if let Access::Model(field) = v.access {
+            let (x, y) = (*field(&mut a), *field(&mut b));
+            *field(&mut mixed) = x + lambda * (y - x);
+        }
+    }
+    mixed
+}
+
+/// The periodic gait of `params`: solved directly, or else followed by continuation
+/// from the default walker's gait (whose solve always converges) to `params`, each
+/// solve starting from the last; the step in λ halves on a failure and grows after
+/// a success.
+fn find_orbit(params: &Params, settings: &Settings, tol: f64) -> Result<Orbit, GaitError> {
+    let first_error = match solve_direct(params, settings, tol) {
+        Ok(orbit) => return Ok(orbit),
+        Err(e) => e,
+    };
+    // Push-off stays on along the way; a target without it is solved at the end.
+    let start = Params {
+        push_off: true,
+        ..Params::default()
+    };
+    let mut orbit = solve_direct(&start, settings, tol)?;
+    let (mut lambda, mut step) = (0.0f64, 0.25f64);
+    while lambda < 1.0 {
+        let next = (lambda + step).min(1.0);
+        let p = Params {
+            push_off: true,
+            ..blend(&start, params, next)
+        };
+        let guess = Control {
+            alpha: p.alpha0,
+            ..orbit.control
+        };
+        match orbit::solve(
+            &Constants::new(&p),
+            &orbit_spec(&p, true),
+            (&orbit.apex, &guess),
+            settings,
+            tol,
+        ) {
+            Ok(o) => {
+                orbit = o;
+                lambda = next;
+                step = (1.5 * step).min(0.5);
+            }
+            Err(_) if step > 1.0 / 64.0 => step *= 0.5,
+            Err(_) => return Err(first_error),
+        }
+    }
+    if params.push_off {
+        return Ok(orbit);
+    }
+    let spec = orbit_spec(params, false);
+    orbit::solve(
+        &Constants::new(params),
+        &spec,
+        (&orbit.apex, &orbit.control),
+        settings,
+        tol,
+    )
+}
+
+/// Finds which way f_step must move for a gait to exist, by trying the frequencies
+/// of ordinary walking, and says so.
+fn no_gait_message(params: &Params, settings: &Settings, tol: f64, error: GaitError) -> WalkerError {
+    // Direct solves only: a probe that needs continuation is not worth its time here.
+    let works = |f: f64| solve_direct(&Params { f_step: f, ..*params }, settings, tol).is_ok();
+    let probes = [1.6, 1.8, 2.0, 2.2];
+    let lower = probes.iter().any(|&f| f < params.f_step && works(f));
+    let higher = probes.iter().any(|&f| f > params.f_step && works(f));
+    let advice = match (lower, higher) {
+        (true, false) => "lower f_step".to_string(),
+        (false, true) => "raise f_step".to_string(),
+        (true, true) => "move f_step towards 1.8 Hz".to_string(),
+        (false, false) => format!(
+            "no step frequency from 1.6 to 2.2 Hz walks either: move alpha0 (now {:.3} rad) or k (now {} N/m) towards the defaults",
+            params.alpha0, params.k
+        ),
+    };
+    WalkerError::NoGait(format!(
+        "no periodic gait at f_step = {} Hz with these parameters ({error}); {advice}",
+        params.f_step
+    ))
+}
+
