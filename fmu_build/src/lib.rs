@@ -1,12 +1,14 @@
-//! Packages the walker's cdylib as a Co-Simulation FMU: modelDescription.xml at the
-//! root, the binary under the platform folder importers expect, and a documentation
-//! page, for FMI 2.0 and FMI 3.0 from the one library.
+//! Packages the FMU crate's cdylib (`walker3d_fmu`, built in the `shipped` profile:
+//! optimised across crates, no debug information, symbols stripped) as a
+//! Co-Simulation FMU: modelDescription.xml at the root, the binary under the platform
+//! folder importers expect, and a documentation page, for FMI 2.0 and FMI 3.0 from
+//! the one library.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use model_description::MODEL_IDENTIFIER;
-use walker3d::fmi::variables::table;
+use walker3d::variables::table;
 
 /// The FMI version of an FMU: its XML, its file name and its platform folder.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -68,23 +70,28 @@ pub fn package(version: Version, library: &Path, out: &Path) -> std::io::Result<
     Ok(path)
 }
 
-/// Builds the walker's shared library in release (with the cargo that runs this)
-/// and writes both FMUs into `out`; returns their paths, FMI 2.0 first.
+/// Builds the FMUs' shared library (with the cargo that runs this) and writes both
+/// FMUs into `out`; returns their paths, FMI 2.0 first.
 pub fn build_fmus(out: &Path) -> Result<[PathBuf; 2], Box<dyn std::error::Error>> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let status = std::process::Command::new(cargo)
-        .args(["build", "--release", "-q", "-p", "walker3d", "--lib"])
+        .args(["build", "--profile", "shipped", "-q", "-p", "walker3d_fmu", "--lib"])
         .current_dir(&root)
         .status()?;
     if !status.success() {
         return Err("building the walker's shared library failed".into());
     }
-    let library = target_dir().join("release/libwalker3d.so");
+    let library = shipped_library();
     Ok([
         package(Version::Fmi2, &library, out)?,
         package(Version::Fmi3, &library, out)?,
     ])
+}
+
+/// The shared library that ships in the FMUs.
+pub fn shipped_library() -> PathBuf {
+    target_dir().join("shipped/libwalker3d_fmu.so")
 }
 
 /// The workspace's target folder (`CARGO_TARGET_DIR` if set).
@@ -106,7 +113,7 @@ fn documentation() -> String {
                 "<tr><td>{}</td><td>{}</td><td>{:?}</td><td>{}</td><td>{}</td></tr>\n",
                 v.name,
                 v.value_reference,
-                v.causality,
+                v.causality(),
                 v.unit.unwrap_or(""),
                 v.description
             )

@@ -1,7 +1,7 @@
 //! FMI 2.0 modelDescription.xml.
 
 use serde::{Deserialize, Serialize};
-use walker3d::fmi::variables::{Causality, Kind, Variable};
+use walker3d::variables::{Causality, Kind, Variable};
 
 use super::*;
 

@@ -1,7 +1,7 @@
 //! FMI 3.0 modelDescription.xml.
 
 use serde::{Deserialize, Serialize};
-use walker3d::fmi::variables::{Kind, Variable};
+use walker3d::variables::{Kind, Variable};
 
 use super::*;
 

@@ -1,5 +1,5 @@
 //! modelDescription.xml for the FMI 2.0 and FMI 3.0 Co-Simulation FMUs, written
-//! with quick-xml and serde from the one variable table (`walker3d::fmi::variables`),
+//! with quick-xml and serde from the one variable table (`walker3d::variables`),
 //! and read back the same way to check a shipped file against the table.
 //!
 //! The structs mirror the standards' schemas in their element order (FMI 2.0:
@@ -9,8 +9,8 @@
 //! ModelStructure).
 
 use serde::{Deserialize, Serialize};
-pub use walker3d::fmi::variables::LOG_CATEGORIES;
-use walker3d::fmi::variables::{
+pub use walker3d_fmu::LOG_CATEGORIES;
+use walker3d::variables::{
     declared_type, token, Causality, Initial, Kind, Start, Variability, Variable, QUANTITIES, UNITS,
 };
 

@@ -1,7 +1,7 @@
 //! The generated modelDescription.xml of both versions, read back, against the table.
 
 use model_description::{fmi2, fmi3, guid, MODEL_IDENTIFIER};
-use walker3d::fmi::variables::{table, Causality, Kind};
+use walker3d::variables::{table, Causality, Kind};
 
 /// The schemas' element order, the same in both versions.
 fn assert_element_order(xml: &str, version: &str) {
@@ -59,12 +59,12 @@ fn fmi2_description_reads_back_as_the_table() {
         listed.iter().filter(|v| v.causality() == Causality::Output).count()
     );
     for u in outputs {
-        assert_eq!(listed[u.index - 1].causality, Causality::Output);
+        assert_eq!(listed[u.index - 1].causality(), Causality::Output);
         assert_eq!(u.dependencies, "", "outputs have no direct feedthrough");
     }
     // At initialization the outputs follow from every parameter and nothing else.
     let parameters: Vec<usize> = (1..=listed.len())
-        .filter(|i| listed[i - 1].causality == Causality::Parameter)
+        .filter(|i| listed[i - 1].causality() == Causality::Parameter)
         .collect();
     for u in &md.model_structure.initial_unknowns.unknowns {
         let deps: Vec<usize> = u
@@ -123,7 +123,7 @@ fn fmi3_description_reads_back_as_the_table() {
         .collect();
     assert_eq!(independent.len(), 1, "exactly one independent variable");
     assert_eq!(independent[0].attributes().name, "time");
-    for (tv, v) in md.model_variables.variables.iter().zip(&t) {
+    for (tv, v) in md.model_variables.variables.iter().zip(t.iter()) {
         let a = tv.attributes();
         assert_eq!((a.name.as_str(), a.value_reference), (v.name, v.value_reference));
         let kind = match tv {
@@ -132,7 +132,7 @@ fn fmi3_description_reads_back_as_the_table() {
             fmi3::TypedVariable::Boolean(_) => Kind::Boolean,
         };
         assert_eq!(kind, v.kind(), "{}", v.name);
-        assert_eq!((a.min(), a.max()), (v.min(), v.max()), "{}", v.name);
+        assert_eq!((a.min, a.max), (v.min(), v.max()), "{}", v.name);
     }
     let outputs: Vec<u32> = md
         .model_structure

@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use walker3d::fmi::variables::table;
+use walker3d::variables::table;
 
 fn main() -> std::io::Result<()> {
     let out = PathBuf::from(

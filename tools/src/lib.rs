@@ -1,0 +1,7 @@
+//! What the command line (`walker3d`) and the main command through the FMU share:
+//! the options that name every variable as the FMU does, PNG plots and the gait
+//! summary. The physics is the `walker3d` crate's, through its public API.
+
+pub mod options;
+pub mod plot;
+pub mod summary;
