@@ -2,8 +2,9 @@
 # The main command: builds both FMUs (target/fmu/walker3d-fmi2.fmu and -fmi3.fmu),
 # loads the FMI 2.0 one with the fmi crate and walks the default pedestrian through
 # it for 10 s in 1 ms steps, printing a summary and writing target/walk/forces.csv
-# and forces.png. Arguments go to the walk: `bash walk.sh --set k=22000 --duration 20`.
+# and forces.png. Arguments go to the walk: `bash walk.sh --set k=22000 --duration 20`
+# (`bash walk.sh --help` lists every variable --set takes).
 set -euo pipefail
 cd "$(dirname "$0")"
-bash fmu_build/need-libclang.sh
-cargo run --release -q -p fmu_build --bin walk_fmu -- "$@"
+bash fmu_import/need-libclang.sh
+cargo run --release -q -p fmu_import --bin walk_fmu -- "$@"

@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use walker3d::{report, DeckInput, Params, Walker};
+use walker3d::{csv, DeckInput, Params, Walker};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut walker = Walker::new(Params::default())?;
@@ -12,7 +12,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         rows.push(walker.advance(1e-2, &DeckInput::default())?);
     }
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/reference_walk.csv");
-    report::write_csv(&path, &rows)?;
+    csv::write_csv(&path, &rows)?;
     println!("wrote {}", path.display());
     Ok(())
 }

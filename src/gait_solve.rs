@@ -225,4 +225,3 @@ fn no_gait_message(params: &Params, settings: &Settings, tol: f64, error: GaitEr
         params.f_step
     ))
 }
-

@@ -78,7 +78,6 @@ impl Outputs {
     }
 }
 
-
 /// Where the walker's own frame (x along its heading) sits in the structure's.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Frame {

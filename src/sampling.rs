@@ -75,4 +75,3 @@ impl SampleSink for Samples<'_> {
         }
     }
 }
-

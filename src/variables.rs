@@ -240,7 +240,14 @@ const fn model(
     field: fn(&mut Params) -> &mut f64,
     description: &'static str,
 ) -> Variable {
-    var(name, vr, range.unit, Some(range), Access::Model(field), description)
+    var(
+        name,
+        vr,
+        range.unit,
+        Some(range),
+        Access::Model(field),
+        description,
+    )
 }
 
 const fn placement(
@@ -250,10 +257,22 @@ const fn placement(
     field: fn(&mut Placement) -> &mut f64,
     description: &'static str,
 ) -> Variable {
-    var(name, vr, range.unit, Some(range), Access::Placement(field), description)
+    var(
+        name,
+        vr,
+        range.unit,
+        Some(range),
+        Access::Placement(field),
+        description,
+    )
 }
 
-const fn switch(name: &'static str, vr: u32, field: fn(&mut Params) -> &mut bool, description: &'static str) -> Variable {
+const fn switch(
+    name: &'static str,
+    vr: u32,
+    field: fn(&mut Params) -> &mut bool,
+    description: &'static str,
+) -> Variable {
     var(name, vr, "", None, Access::Switch(field), description)
 }
 
@@ -264,7 +283,14 @@ const fn input(
     field: fn(&mut DeckInput) -> &mut f64,
     description: &'static str,
 ) -> Variable {
-    var(name, vr, range.unit, Some(range), Access::Input(field), description)
+    var(
+        name,
+        vr,
+        range.unit,
+        Some(range),
+        Access::Input(field),
+        description,
+    )
 }
 
 const fn output(
@@ -288,8 +314,20 @@ const DECK_VELOCITY: Range = Range::closed(-10.0, 10.0, "m/s");
 pub const VARIABLES: &[Variable] = &[
     var("time", 0, "s", None, Access::Time, "Simulation time"),
     // The walker's parameters (docs/model.md).
-    model("m", 1, Range::closed(10.0, 300.0, "kg"), |p| &mut p.m, "Body mass"),
-    model("k", 2, Range::closed(1_000.0, 200_000.0, "N/m"), |p| &mut p.k, "Leg stiffness"),
+    model(
+        "m",
+        1,
+        Range::closed(10.0, 300.0, "kg"),
+        |p| &mut p.m,
+        "Body mass",
+    ),
+    model(
+        "k",
+        2,
+        Range::closed(1_000.0, 200_000.0, "N/m"),
+        |p| &mut p.k,
+        "Leg stiffness",
+    ),
     model(
         "zeta",
         3,
@@ -332,7 +370,13 @@ pub const VARIABLES: &[Variable] = &[
         |p| &mut p.theta0,
         "2D leg angle at the start apex; with phi0 sets the lateral offset l sin(theta0) sin(phi0)",
     ),
-    model("phi0", 9, ANGLE, |p| &mut p.phi0, "3D leg angle at the start apex"),
+    model(
+        "phi0",
+        9,
+        ANGLE,
+        |p| &mut p.phi0,
+        "3D leg angle at the start apex",
+    ),
     model(
         "theta_dot0",
         10,
@@ -388,7 +432,12 @@ pub const VARIABLES: &[Variable] = &[
         |p| &mut p.push_off,
         "Trailing-leg push-off restores what the dampers take",
     ),
-    switch("feedback", 18, |p| &mut p.feedback, "Step-to-step balance feedback"),
+    switch(
+        "feedback",
+        18,
+        |p| &mut p.feedback,
+        "Step-to-step balance feedback",
+    ),
     // The structure's motion at the walker's contact, structure frame.
     input(
         "deck_dx",
@@ -433,9 +482,27 @@ pub const VARIABLES: &[Variable] = &[
         "Deck velocity z at the walker",
     ),
     // Outputs, structure frame; the load on the structure is minus the GRF.
-    output("Fx", 30, "N", |o| o.grf.x, "Total ground reaction force on the walker, x"),
-    output("Fy", 31, "N", |o| o.grf.y, "Total ground reaction force on the walker, y"),
-    output("Fz", 32, "N", |o| o.grf.z, "Total ground reaction force on the walker, z"),
+    output(
+        "Fx",
+        30,
+        "N",
+        |o| o.grf.x,
+        "Total ground reaction force on the walker, x",
+    ),
+    output(
+        "Fy",
+        31,
+        "N",
+        |o| o.grf.y,
+        "Total ground reaction force on the walker, y",
+    ),
+    output(
+        "Fz",
+        32,
+        "N",
+        |o| o.grf.z,
+        "Total ground reaction force on the walker, z",
+    ),
     output("Fx_bw", 33, "1", |o| o.grf_bw.x, "Total GRF x in body weights"),
     output("Fy_bw", 34, "1", |o| o.grf_bw.y, "Total GRF y in body weights"),
     output("Fz_bw", 35, "1", |o| o.grf_bw.z, "Total GRF z in body weights"),
@@ -492,9 +559,27 @@ pub const VARIABLES: &[Variable] = &[
     output("com_x", 48, "m", |o| o.com.x, "Centre of mass x"),
     output("com_y", 49, "m", |o| o.com.y, "Centre of mass y"),
     output("com_z", 50, "m", |o| o.com.z, "Centre of mass z"),
-    output("com_vx", 51, "m/s", |o| o.com_velocity.x, "Centre of mass velocity x"),
-    output("com_vy", 52, "m/s", |o| o.com_velocity.y, "Centre of mass velocity y"),
-    output("com_vz", 53, "m/s", |o| o.com_velocity.z, "Centre of mass velocity z"),
+    output(
+        "com_vx",
+        51,
+        "m/s",
+        |o| o.com_velocity.x,
+        "Centre of mass velocity x",
+    ),
+    output(
+        "com_vy",
+        52,
+        "m/s",
+        |o| o.com_velocity.y,
+        "Centre of mass velocity y",
+    ),
+    output(
+        "com_vz",
+        53,
+        "m/s",
+        |o| o.com_velocity.z,
+        "Centre of mass velocity z",
+    ),
     output(
         "theta_left",
         54,
@@ -504,7 +589,13 @@ pub const VARIABLES: &[Variable] = &[
     ),
     output("phi_left", 55, "rad", |o| o.left.phi(), "Left leg 3D angle"),
     output("l_left", 56, "m", |o| o.left.length, "Left leg length"),
-    output("theta_right", 57, "rad", |o| o.right.theta(), "Right leg 2D angle"),
+    output(
+        "theta_right",
+        57,
+        "rad",
+        |o| o.right.theta(),
+        "Right leg 2D angle",
+    ),
     output("phi_right", 58, "rad", |o| o.right.phi(), "Right leg 3D angle"),
     output("l_right", 59, "m", |o| o.right.length, "Right leg length"),
     var(
@@ -623,7 +714,9 @@ pub const COLUMNS: usize = {
 /// The output columns (time first, then every output in the table's order): what a
 /// CSV of a walk holds and how each column is read.
 pub fn columns() -> impl Iterator<Item = &'static Variable> {
-    VARIABLES.iter().filter(|v| matches!(v.causality(), Causality::Independent | Causality::Output))
+    VARIABLES
+        .iter()
+        .filter(|v| matches!(v.causality(), Causality::Independent | Causality::Output))
 }
 
 /// Checks every real parameter of `params` against its range (each alone, as setting
@@ -705,16 +798,20 @@ mod tests {
 
     #[test]
     fn every_parameter_and_input_has_a_range_containing_its_start() {
-        for v in VARIABLES
-            .iter()
-            .filter(|v| v.kind() == Kind::Real && matches!(v.causality(), Causality::Parameter | Causality::Input))
-        {
+        for v in VARIABLES.iter().filter(|v| {
+            v.kind() == Kind::Real && matches!(v.causality(), Causality::Parameter | Causality::Input)
+        }) {
             let range = v.range.unwrap_or_else(|| panic!("{} has no range", v.name));
             let Some(Start::Real(start)) = v.start() else {
                 panic!("{} has a real start", v.name)
             };
             assert!(range.contains(start), "{}: {start} outside {range}", v.name);
-            assert_eq!(Some(range.unit), v.unit, "{}: the range's unit is the variable's", v.name);
+            assert_eq!(
+                Some(range.unit),
+                v.unit,
+                "{}: the range's unit is the variable's",
+                v.name
+            );
         }
     }
 
@@ -735,8 +832,12 @@ mod tests {
         assert_eq!(token(&t), token(VARIABLES));
         assert_ne!(token(&t), token(&changed));
         let mut moved = t.clone();
-        moved[2].access = Access::Model(|p| &mut p.m);
-        assert_eq!(token(&t), token(&moved), "the same declaration with another accessor");
+        moved[2].access = Access::Model(|p| &mut p.k);
+        assert_eq!(
+            token(&t),
+            token(&moved),
+            "the same declaration with another accessor"
+        );
         assert_eq!(token(&t).len(), 38);
     }
 

@@ -99,10 +99,7 @@ impl WalkerState {
             return Err(StateError("a number is not finite".into()));
         }
         if c.h <= 0.0 {
-            return Err(StateError(format!(
-                "the integrator step {} is not positive",
-                c.h
-            )));
+            return Err(StateError(format!("the integrator step {} is not positive", c.h)));
         }
         if self.on_structure && c.t != self.time {
             return Err(StateError(format!(
@@ -307,7 +304,9 @@ impl Walker {
     }
 
     fn walker_deck(&self, input: &DeckInput, t: f64) -> Deck {
-        let v = self.frame.to_walker(Vector2::new(input.velocity.x, input.velocity.y));
+        let v = self
+            .frame
+            .to_walker(Vector2::new(input.velocity.x, input.velocity.y));
         Deck {
             z_ref: input.displacement.z,
             t_ref: t,

@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 
 use nalgebra::Vector3;
-use walker3d::{report, DeckInput, Outputs, Params, Walker};
+use walker3d::{csv, DeckInput, Outputs, Params, Walker};
 
 /// Outputs every `every` seconds over `duration`, advancing in steps of `dt`.
 fn sampled(dt: f64, every: f64, duration: f64) -> Vec<Outputs> {
@@ -192,40 +192,40 @@ pub fn reference_walk() -> Vec<Outputs> {
 #[test]
 fn default_walk_matches_the_checked_in_reference() {
     let path = reference_path();
-    let (header, rows) = report::read_csv(&path).unwrap_or_else(|e| {
+    let (header, rows) = csv::read_csv(&path).unwrap_or_else(|e| {
         panic!(
             "cannot read {} ({e}); regenerate it with `cargo run --example reference`",
             path.display()
         )
     });
-    let now = reference_walk();
-    assert_eq!(rows.len(), now.len(), "the reference has one row per 10 ms");
-    let mut worst = (0.0f64, String::new());
-    for (row, o) in rows.iter().zip(&now) {
-        for ((name, value), expected) in report::columns(o).iter().zip(row) {
-            // Forces in newtons compared in body weights; everything else absolutely.
-            let scale = if name.starts_with('F') && !name.ends_with("_bw") {
-                Params::default().weight()
-            } else {
-                1.0
-            };
-            let error = (value - expected).abs() / scale;
-            if error > worst.0 {
-                worst = (error, format!("{name} at t = {}", o.time));
-            }
-        }
-    }
+    let now: Vec<csv::Row> = reference_walk().iter().map(csv::row).collect();
     assert_eq!(
         header,
-        report::columns(&now[0])
+        csv::column_names(),
+        "the reference has every output column"
+    );
+    assert_eq!(rows.len(), now.len(), "the reference has one row per 10 ms");
+    // Column by column, relative to the column's own size: a change anywhere, in a
+    // small lateral force as in the large vertical one, shows. The walk is the same
+    // code on the same machine, so it agrees to the bit; 1e-10 of a column's size
+    // (the integrator's rtol) leaves room for a compiler's reordering, not for a
+    // change of the physics or of the numerics.
+    for (c, name) in header.iter().enumerate() {
+        let expected: Vec<f64> = rows.iter().map(|r| r[c]).collect();
+        let size = expected.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let (worst, at) = now
             .iter()
-            .map(|(n, _)| n.to_string())
-            .collect::<Vec<_>>()
-    );
-    assert!(
-        worst.0 < 1e-9,
-        "the walk changed: {} differs by {:.3e}",
-        worst.1,
-        worst.0
-    );
+            .zip(&expected)
+            .map(|(r, e)| (r[c] - e).abs())
+            .enumerate()
+            .fold(
+                (0.0f64, 0),
+                |(w, at), (i, d)| if d > w { (d, i) } else { (w, at) },
+            );
+        let tolerance = if size == 0.0 { 0.0 } else { 1e-10 * size };
+        assert!(
+            worst <= tolerance,
+            "the walk changed: {name} differs by {worst:.3e} (column size {size:.3e}) at row {at}"
+        );
+    }
 }

@@ -1,12 +1,22 @@
 //! Every parameter is range-checked, and the error names it and its allowed range.
 
-use walker3d::params::{range_of, RANGES};
-use walker3d::{ParamError, Params, Placement, Tolerances, Walker, WalkerError};
+use walker3d::variables::{Access, VARIABLES};
+use walker3d::{ParamError, Params, Placement, Range, Tolerances, Walker, WalkerError};
 
-fn with(name: &str, value: f64) -> Params {
+/// Every real parameter of the model: its name, range and field.
+fn model_parameters() -> Vec<(&'static str, Range, fn(&mut Params) -> &mut f64)> {
+    VARIABLES
+        .iter()
+        .filter_map(|v| match v.access {
+            Access::Model(field) => Some((v.name, v.range.expect("a parameter has a range"), field)),
+            _ => None,
+        })
+        .collect()
+}
+
+fn with(field: fn(&mut Params) -> &mut f64, value: f64) -> Params {
     let mut p = Params::default();
-    *p.value_mut(name)
-        .unwrap_or_else(|| panic!("unknown parameter {name}")) = value;
+    *field(&mut p) = value;
     p
 }
 
@@ -26,8 +36,8 @@ fn rejected(result: Result<Walker, WalkerError>, name: &str, value: f64) {
 
 #[test]
 fn every_invalid_parameter_is_rejected_by_name() {
-    assert_eq!(RANGES.len(), 12, "every real parameter has a range");
-    for (name, range) in RANGES {
+    assert_eq!(model_parameters().len(), 12, "every real parameter has a range");
+    for (name, range, field) in model_parameters() {
         let width = range.max - range.min;
         for value in [
             f64::NAN,
@@ -36,14 +46,21 @@ fn every_invalid_parameter_is_rejected_by_name() {
             range.min - 0.01 * width,
             range.max + 0.01 * width,
         ] {
-            let params = with(name, value);
-            assert_eq!(params.validate().unwrap_err().name, *name);
+            let params = with(field, value);
+            assert_eq!(params.validate().unwrap_err().name, name);
             rejected(Walker::new(params), name, value);
         }
     }
     // Open bounds exclude the bound itself: an impact angle of 0 or π/2.
     for value in [0.0, std::f64::consts::FRAC_PI_2] {
-        rejected(Walker::new(with("alpha0", value)), "alpha0", value);
+        rejected(
+            Walker::new(Params {
+                alpha0: value,
+                ..Params::default()
+            }),
+            "alpha0",
+            value,
+        );
     }
     // The foot must fit under the leg.
     rejected(
@@ -109,7 +126,7 @@ fn placement_and_tolerances_are_range_checked() {
 
 #[test]
 fn values_inside_the_ranges_are_accepted() {
-    for (name, range) in RANGES {
+    for (name, range, field) in model_parameters() {
         // At a closed bound, or just inside an open one, validation passes.
         for value in [range.min, range.max] {
             let inside = if value == range.min {
@@ -122,12 +139,11 @@ fn values_inside_the_ranges_are_accepted() {
             } else {
                 value
             };
-            let mut p = with(name, v);
+            let mut p = with(field, v);
             p.r_foot = p.r_foot.min(0.75 * p.l0); // the foot must fit under the shortest leg
             assert!(p.validate().is_ok(), "{name} = {v} is allowed");
         }
     }
-    assert!(range_of("m").is_some() && range_of("nonsense").is_none());
     // Zero damping with push-off is a walker too (the push-off solves to zero).
     assert!(Walker::new(Params {
         zeta: 0.0,
@@ -147,8 +163,25 @@ fn bad_time_steps_and_deck_inputs_are_refused_and_leave_the_walker_as_it_was() {
             Err(WalkerError::Input(_))
         ));
     }
-    let mut deck = walker3d::DeckInput::default();
-    deck.velocity.z = f64::NAN;
-    assert!(matches!(walker.advance(1e-3, &deck), Err(WalkerError::Input(_))));
+    // Not finite, or of a size no structure one walks on moves: refused by name.
+    for (name, value) in [
+        ("deck_vz", f64::NAN),
+        ("deck_dx", 1e300),
+        ("deck_vy", 50.0),
+        ("deck_dz", -11.0),
+    ] {
+        let mut deck = walker3d::DeckInput::default();
+        let v = walker3d::variables::by_name(name).unwrap();
+        let Access::Input(field) = v.access else {
+            unreachable!()
+        };
+        *field(&mut deck) = value;
+        match walker.advance(1e-3, &deck) {
+            Err(WalkerError::Input(message)) => {
+                assert!(message.contains(name) && message.contains("range"), "{message}")
+            }
+            other => panic!("{name} = {value}: {other:?}"),
+        }
+    }
     assert_eq!(walker.save(), before);
 }

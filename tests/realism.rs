@@ -3,7 +3,7 @@
 //! it does not, and why).
 
 use walker3d::metrics::{harmonic, GaitMetrics};
-use walker3d::{report, Outputs, Params, Walker};
+use walker3d::{csv, Outputs, Params, Walker};
 
 /// Six seconds of a settled walk sampled at 1 kHz.
 fn settled_walk(params: Params) -> Vec<Outputs> {
@@ -22,7 +22,7 @@ fn forces_have_the_shape_of_walking_from_1_6_to_2_2_hz() {
             ..Params::default()
         };
         let rows = settled_walk(params);
-        let series = report::force_series(&rows);
+        let series = csv::force_series(&rows);
         let m = GaitMetrics::compute(&series, params.weight()).unwrap();
         assert!(m.stances.len() >= 8, "{f_step} Hz: {} stances", m.stances.len());
         for s in &m.stances {
@@ -72,7 +72,7 @@ fn forces_have_the_shape_of_walking_from_1_6_to_2_2_hz() {
 #[test]
 fn default_walker_lands_in_the_measured_windows_it_is_meant_to() {
     let params = Params::default();
-    let m = GaitMetrics::compute(&report::force_series(&settled_walk(params)), params.weight()).unwrap();
+    let m = GaitMetrics::compute(&csv::force_series(&settled_walk(params)), params.weight()).unwrap();
     println!("{m:#?}");
     assert!((-0.2..=-0.15).contains(&m.braking), "braking {:.3} BW", m.braking);
     assert!(

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Every test of the project, from a fresh clone on a machine with the Rust toolchain
-# and Python 3: formatting, lints, the Rust unit and integration tests (release
-# build: the physics tests walk hundreds of steps; the importer tests build both FMUs
-# and load them with the fmi and fmi-rs crates), the main command, 10 000 instances
+# and Python 3: formatting, lints, the Rust unit and integration tests of every crate
+# (release build: the physics tests walk hundreds of steps; fmu_import's importer
+# tests build both FMUs and load them with the fmi and fmi-rs crates), what each
+# crate depends on, the shipped library's size, the main command, 10 000 instances
 # under valgrind, then the FMUs driven by fmpy from a virtual environment this script
 # makes under target/. Installs libclang (for the fmi crate's bindgen) and valgrind
 # when missing. Fails loudly on the first failure.
@@ -10,7 +11,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 TARGET=${CARGO_TARGET_DIR:-target}
 
-bash fmu_build/need-libclang.sh
+bash fmu_import/need-libclang.sh
 echo "== formatting"
 cargo fmt --all --check
 echo "== lints"
@@ -18,15 +19,34 @@ cargo clippy --workspace --all-targets --release -- -D warnings
 echo "== tests"
 cargo test --workspace --release --all-targets
 
+echo "== what each crate depends on: the physics and the FMU have no command line, plots or importer"
+for crate in walker3d walker3d_fmu; do
+    deps=$(cargo tree -q -e normal -p "$crate" --prefix none | sort -u)
+    for banned in clap plotters fmi fmi-sys indicatif; do
+        if grep -q "^$banned v" <<<"$deps"; then
+            echo "$crate depends on $banned" >&2
+            exit 1
+        fi
+    done
+done
+if cargo tree -q -e normal,build -p fmu_build --prefix none | grep -q "^fmi-sys v"; then
+    echo "fmu_build needs libclang (fmi-sys)" >&2
+    exit 1
+fi
+
 echo "== the FMUs and the main command (bash walk.sh)"
 bash walk.sh --duration 3 --out "$TARGET/walk-ci"
 test -s "$TARGET/walk-ci/forces.png"
+# What ships is only what an FMU needs: the binary under 1 MB.
+size=$(stat -c %s "$TARGET/shipped/libwalker3d_fmu.so")
+echo "the shipped library: $size bytes; the FMUs: $(stat -c %s "$TARGET"/fmu/walker3d-fmi2.fmu "$TARGET"/fmu/walker3d-fmi3.fmu | tr '\n' ' ')bytes"
+test "$size" -lt 1000000
 # Through the FMU and the fmi importer, the walk is the native walker's to the bit.
-cargo run --release -q --bin walk -- --duration 3 --out "$TARGET/walk-ci-native" >/dev/null
+cargo run --release -q --bin walker3d -- walk --duration 3 --out "$TARGET/walk-ci-native" >/dev/null
 cmp "$TARGET/walk-ci/forces.csv" "$TARGET/walk-ci-native/forces.csv"
 # Parameters set by their FMU names reach the walk.
 bash walk.sh --duration 1 --set k=22000 --set f_step=2 --out "$TARGET/walk-ci-set" >/dev/null
-cargo run --release -q --bin walk -- --duration 1 --k 22000 --f-step 2 --out "$TARGET/walk-ci-set-native" >/dev/null
+cargo run --release -q --bin walker3d -- walk --duration 1 --set k=22000 --set f_step=2 --out "$TARGET/walk-ci-set-native" >/dev/null
 cmp "$TARGET/walk-ci-set/forces.csv" "$TARGET/walk-ci-set-native/forces.csv"
 VENV="$TARGET/venv"
 if ! "$VENV/bin/python" -c "import fmpy, pytest" 2>/dev/null; then
@@ -38,7 +58,7 @@ echo "== 10 000 FMI 2.0 and FMI 3.0 instances under valgrind (no leak, no invali
 if ! command -v valgrind >/dev/null; then
     apt-get update -qq && apt-get install -y -qq valgrind
 fi
-cargo build --release -q --example fmi_loop
+cargo build --release -q -p walker3d_fmu --example fmi_loop
 valgrind --leak-check=full --error-exitcode=1 -q "$TARGET/release/examples/fmi_loop" 10000
 
 echo "== fmpy tests (both FMUs; they compare with the importer tests' target/importers/*.csv)"

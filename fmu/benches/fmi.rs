@@ -47,11 +47,11 @@ use std::sync::atomic::{AtomicIsize, AtomicUsize, Ordering::Relaxed};
 use criterion::measurement::Measurement;
 use criterion::{Criterion, Throughput};
 use nalgebra::Vector3;
+use walker3d::variables::{table, token, value_reference, Causality, Kind};
+use walker3d::{DeckInput, Gait, Params, Walker};
 use walker3d_fmu::fmi2::*;
 use walker3d_fmu::fmi3::*;
 use walker3d_fmu::host::{Component, OK};
-use walker3d::variables::{table, token, value_reference, Causality, Kind};
-use walker3d::{DeckInput, Gait, Params, Walker};
 
 #[path = "../../benches/cpu_time/mod.rs"]
 mod cpu_time;

@@ -4,9 +4,9 @@
 
 use std::ffi::CString;
 
+use walker3d::variables::{table, token, value_reference};
 use walker3d_fmu::fmi2::*;
 use walker3d_fmu::fmi3::*;
-use walker3d::variables::{table, token, value_reference};
 
 /// One FMI 2.0 instance's life; every tenth also saves, serializes and restores its
 /// state. Returns Fz at the end.

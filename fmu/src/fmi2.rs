@@ -360,14 +360,16 @@ pub unsafe extern "C" fn fmi2DoStep(
     _no_set_prior_state: Fmi2Boolean,
 ) -> Fmi2Status {
     unsafe {
-        with(c, rules::fmi2::fmi2DoStep, |c| match c.do_step(current, step, false) {
-            Ok(StepEnd::Full | StepEnd::Early) => FMI2_OK,
-            // The simulation cannot go on (fmi2Terminated).
-            Ok(StepEnd::WalkEnded(why)) => {
-                c.log(DISCARD, Category::Error, &why);
-                DISCARD
+        with(c, rules::fmi2::fmi2DoStep, |c| {
+            match c.do_step(current, step, false) {
+                Ok(StepEnd::Full | StepEnd::Early) => FMI2_OK,
+                // The simulation cannot go on (fmi2Terminated).
+                Ok(StepEnd::WalkEnded(why)) => {
+                    c.log(DISCARD, Category::Error, &why);
+                    DISCARD
+                }
+                Err(e) => c.fail(&e),
             }
-            Err(e) => c.fail(&e),
         })
     }
 }

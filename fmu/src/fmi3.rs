@@ -315,7 +315,11 @@ pub unsafe extern "C" fn fmi3GetBinary(
     _values: *mut *const Fmi3Byte,
     _n_values: usize,
 ) -> Fmi3Status {
-    unsafe { with(c, rules::other("fmi3GetBinary"), |c| c.none_of_type(vr, n, "Binary")) }
+    unsafe {
+        with(c, rules::other("fmi3GetBinary"), |c| {
+            c.none_of_type(vr, n, "Binary")
+        })
+    }
 }
 
 #[no_mangle]
@@ -327,7 +331,11 @@ pub unsafe extern "C" fn fmi3SetBinary(
     _values: *const *const Fmi3Byte,
     _n_values: usize,
 ) -> Fmi3Status {
-    unsafe { with(c, rules::other("fmi3SetBinary"), |c| c.none_of_type(vr, n, "Binary")) }
+    unsafe {
+        with(c, rules::other("fmi3SetBinary"), |c| {
+            c.none_of_type(vr, n, "Binary")
+        })
+    }
 }
 
 #[no_mangle]
@@ -337,7 +345,11 @@ pub unsafe extern "C" fn fmi3GetClock(
     n: usize,
     _values: *mut Fmi3Boolean,
 ) -> Fmi3Status {
-    unsafe { with(c, rules::other("fmi3GetClock"), |c| c.none_of_type(vr, n, "Clock")) }
+    unsafe {
+        with(c, rules::other("fmi3GetClock"), |c| {
+            c.none_of_type(vr, n, "Clock")
+        })
+    }
 }
 
 #[no_mangle]
@@ -347,7 +359,11 @@ pub unsafe extern "C" fn fmi3SetClock(
     n: usize,
     _values: *const Fmi3Boolean,
 ) -> Fmi3Status {
-    unsafe { with(c, rules::other("fmi3SetClock"), |c| c.none_of_type(vr, n, "Clock")) }
+    unsafe {
+        with(c, rules::other("fmi3SetClock"), |c| {
+            c.none_of_type(vr, n, "Clock")
+        })
+    }
 }
 
 /// The outputs have no direct feedthrough (a deck input acts from the next step on),
@@ -432,7 +448,11 @@ pub unsafe extern "C" fn fmi3SerializeFMUState(
     bytes: *mut Fmi3Byte,
     size: usize,
 ) -> Fmi3Status {
-    unsafe { with(c, rules::fmi3::fmi3SerializeFMUState, |c| c.serialize(state, bytes, size)) }
+    unsafe {
+        with(c, rules::fmi3::fmi3SerializeFMUState, |c| {
+            c.serialize(state, bytes, size)
+        })
+    }
 }
 
 #[no_mangle]

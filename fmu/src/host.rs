@@ -329,7 +329,11 @@ impl<L: Logger> Component<L> {
 ///
 /// # Safety
 /// `c` is null or a component of logger type `L` this library handed out.
-pub unsafe fn with<L: Logger>(c: *mut c_void, rule: Rule, body: impl FnOnce(&mut Component<L>) -> Status) -> Status {
+pub unsafe fn with<L: Logger>(
+    c: *mut c_void,
+    rule: Rule,
+    body: impl FnOnce(&mut Component<L>) -> Status,
+) -> Status {
     if c.is_null() {
         return ERROR;
     }

@@ -214,7 +214,9 @@ impl Instance {
             )));
         }
         let Some(walker) = self.walker.as_mut() else {
-            return Err(FmiError::Call("there is no walker to step: initialization has not ended".into()));
+            return Err(FmiError::Call(
+                "there is no walker to step: initialization has not ended".into(),
+            ));
         };
         let result = if stop_at_contact {
             walker.advance_to_contact_change(step, &self.inputs)
@@ -591,7 +593,10 @@ mod tests {
         assert!(i.do_step(0.0, 1e-3).is_err(), "no walker before initialization");
         i.enter_initialization(0.0).unwrap();
         i.exit_initialization().unwrap();
-        assert!(i.do_step(0.5, 1e-3).is_err(), "the step starts where the instance is");
+        assert!(
+            i.do_step(0.5, 1e-3).is_err(),
+            "the step starts where the instance is"
+        );
         assert!(i.do_step(0.0, -1e-3).is_err());
         assert!(i.do_step(0.0, f64::NAN).is_err());
         i.do_step(0.0, 1e-3).unwrap();

@@ -36,7 +36,11 @@ pub const INITIALIZATION: Modes = Modes(bit(Mode::Initialization));
 pub const STEPPING: Modes = Modes(bit(Mode::Stepping));
 pub const TERMINATED: Modes = Modes(bit(Mode::Terminated));
 pub const FAILED: Modes = Modes(bit(Mode::Failed));
-pub const ANY: Modes = INSTANTIATED.or(INITIALIZATION).or(STEPPING).or(TERMINATED).or(FAILED);
+pub const ANY: Modes = INSTANTIATED
+    .or(INITIALIZATION)
+    .or(STEPPING)
+    .or(TERMINATED)
+    .or(FAILED);
 /// From instantiation until the first step (the values a parameter takes to the walk).
 pub const BEFORE_STEPPING: Modes = INSTANTIATED.or(INITIALIZATION);
 

@@ -40,7 +40,10 @@ fn bad(why: impl std::fmt::Display) -> FmiError {
 impl InstanceState {
     pub fn to_bytes(&self) -> Vec<u8> {
         let written = Written {
-            header: Header { tag: TAG, version: VERSION },
+            header: Header {
+                tag: TAG,
+                version: VERSION,
+            },
             state: self,
         };
         postcard::to_stdvec_crc32(&written, CRC.digest()).expect("an instance state always encodes")
@@ -97,7 +100,10 @@ mod tests {
             }
         }
         for n in 0..bytes.len() {
-            assert!(InstanceState::from_bytes(&bytes[..n]).is_err(), "truncated to {n}");
+            assert!(
+                InstanceState::from_bytes(&bytes[..n]).is_err(),
+                "truncated to {n}"
+            );
         }
         let mut longer = bytes.clone();
         longer.push(0);

@@ -6,9 +6,9 @@
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::sync::Mutex;
 
-use walker3d_fmu::fmi2::*;
 use walker3d::variables::{table, token, value_reference};
 use walker3d::{DeckInput, Params, Walker};
+use walker3d_fmu::fmi2::*;
 
 static MESSAGES: Mutex<Vec<(c_int, String)>> = Mutex::new(Vec::new());
 

@@ -15,10 +15,10 @@ use std::fmt::Debug;
 use std::marker::PhantomData;
 use std::ptr::{null, null_mut};
 
+use walker3d::variables::{table, token, Causality, Kind, Start};
 use walker3d_fmu::fmi2::*;
 use walker3d_fmu::fmi3::*;
 use walker3d_fmu::host::{DISCARD, ERROR, FATAL, OK};
-use walker3d::variables::{table, token, Causality, Kind, Start};
 
 type Handle = *mut c_void;
 type Status = i32;

@@ -76,7 +76,15 @@ pub fn build_fmus(out: &Path) -> Result<[PathBuf; 2], Box<dyn std::error::Error>
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let status = std::process::Command::new(cargo)
-        .args(["build", "--profile", "shipped", "-q", "-p", "walker3d_fmu", "--lib"])
+        .args([
+            "build",
+            "--profile",
+            "shipped",
+            "-q",
+            "-p",
+            "walker3d_fmu",
+            "--lib",
+        ])
         .current_dir(&root)
         .status()?;
     if !status.success() {

@@ -4,7 +4,7 @@
 //! that crate). Each behaviour is one generic function over [`Importer`], run once
 //! per importer (the `fmi2::` and `fmi3::` tests at the bottom).
 //!
-//! The FMUs are built once per test binary (release cdylib, nested cargo) into
+//! The FMUs are built once per test binary (the shipped cdylib, nested cargo) into
 //! `target/fmu-importer-tests/`. A missing FMU or a failing importer is a panic,
 //! never a skip.
 //!
@@ -25,7 +25,7 @@ use fmi_rs::fmi3::native::{NativeLibrary, PLATFORM_TUPLE};
 use fmi_rs::fmi3::types::{fmi3FMUState, fmi3Status};
 use fmi_rs::fmi3::{Implementation, FMU3};
 use fmu_build::{build_fmus, target_dir};
-use walker3d::fmi::variables::{table, value_reference, Causality, Kind};
+use walker3d::variables::{table, value_reference, Causality, Kind};
 use walker3d::{DeckInput, Params, Walker};
 
 /// The communication step of every walk here.
@@ -513,19 +513,16 @@ fn fmu_row<S: Slave>(s: &mut S, t: f64) -> Row {
     row
 }
 
-/// The native walker's outputs in the same columns (through `report::columns`,
+/// The native walker's outputs in the same columns (through the variable table,
 /// which names them as the FMU does).
 fn native_row(o: &walker3d::Outputs) -> Row {
-    let columns = walker3d::report::columns(o);
     layout()
         .names
         .iter()
         .map(|name| {
-            columns
-                .iter()
-                .find(|(n, _)| n == name)
-                .unwrap_or_else(|| panic!("report::columns has no {name}"))
-                .1
+            walker3d::variables::by_name(name)
+                .and_then(|v| v.output_value(o))
+                .unwrap_or_else(|| panic!("the table has no output {name}"))
         })
         .collect()
 }

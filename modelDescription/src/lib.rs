@@ -9,10 +9,10 @@
 //! ModelStructure).
 
 use serde::{Deserialize, Serialize};
-pub use walker3d_fmu::LOG_CATEGORIES;
 use walker3d::variables::{
     declared_type, token, Causality, Initial, Kind, Start, Variability, Variable, QUANTITIES, UNITS,
 };
+pub use walker3d_fmu::LOG_CATEGORIES;
 
 /// The FMUs' model identifier (a C identifier: the binaries' file name).
 pub const MODEL_IDENTIFIER: &str = "walker3d";

@@ -56,7 +56,10 @@ fn fmi2_description_reads_back_as_the_table() {
     let outputs = &md.model_structure.outputs.unknowns;
     assert_eq!(
         outputs.len(),
-        listed.iter().filter(|v| v.causality() == Causality::Output).count()
+        listed
+            .iter()
+            .filter(|v| v.causality() == Causality::Output)
+            .count()
     );
     for u in outputs {
         assert_eq!(listed[u.index - 1].causality(), Causality::Output);

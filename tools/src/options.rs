@@ -96,7 +96,10 @@ pub fn parse_setting(text: &str) -> Result<Setting, String> {
         .find(|v| v.name == name && settable(v))
         .ok_or_else(|| {
             let names: Vec<&str> = VARIABLES.iter().filter(|v| settable(v)).map(|v| v.name).collect();
-            format!("no parameter or input is called {name:?}; they are {}", names.join(", "))
+            format!(
+                "no parameter or input is called {name:?}; they are {}",
+                names.join(", ")
+            )
         })?;
     let value = match variable.kind() {
         Kind::Boolean => Value::Boolean(match value {
@@ -118,7 +121,9 @@ pub fn parse_setting(text: &str) -> Result<Setting, String> {
 pub fn variables_help() -> String {
     let mut text = String::from("Parameters and inputs (--set NAME=VALUE):\n");
     for v in VARIABLES.iter().filter(|v| settable(v)) {
-        let range = v.range.map_or_else(|| "true or false".to_string(), |r| r.to_string());
+        let range = v
+            .range
+            .map_or_else(|| "true or false".to_string(), |r| r.to_string());
         let default = match v.start() {
             Some(Start::Real(x)) => format!("{x}"),
             Some(Start::Boolean(b)) => format!("{b}"),

@@ -90,4 +90,3 @@ pub fn plot_rows(path: &Path, rows: &[Row], title: &str) -> Result<(), PlotError
     root.present()?;
     Ok(())
 }
-

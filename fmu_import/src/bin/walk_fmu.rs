@@ -11,24 +11,17 @@ use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation, Common};
 use fmi::schema::fmi2::{Causality, ScalarVariableElement};
 use fmi::traits::FmiImport;
-use walker3d::report;
+use walker3d::csv;
+use walker3d::variables::Kind;
+use walker3d_tools::options::{variables_help, RunOptions, Value};
+use walker3d_tools::{plot, summary};
 
 /// Walk the pedestrian through its FMI 2.0 FMU, loaded by the `fmi` importer.
 #[derive(Parser, Debug)]
-#[command(version, about)]
+#[command(version, about, after_long_help = variables_help())]
 struct Args {
     #[command(flatten)]
-    run: report::RunOptions,
-    /// A parameter's start value, by its FMU name (`--set k=22000 --set f_step=2`);
-    /// docs/variables.md lists them with their units and ranges.
-    #[arg(long = "set", value_parser = parse_assignment)]
-    set: Vec<(String, f64)>,
-}
-
-fn parse_assignment(s: &str) -> Result<(String, f64), String> {
-    let (name, value) = s.split_once('=').ok_or("expected NAME=VALUE")?;
-    let value = value.parse().map_err(|e| format!("{value}: {e}"))?;
-    Ok((name.to_owned(), value))
+    run: RunOptions,
 }
 
 /// Prints the FMU's messages (the fmi crate hands them to the log facade, with the
@@ -65,7 +58,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // The outputs, by type, in the order of the CSV's columns.
     let (mut reals, mut integers, mut booleans) = (vec![], vec![], vec![]);
     let mut sources = vec![];
-    for name in report::column_names() {
+    for name in csv::column_names() {
         if name == "time" {
             sources.push(Source::Time);
             continue;
@@ -93,17 +86,22 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let parameter = |name: &str| {
         variables
             .get(name)
-            .filter(|v| v.causality == Causality::Parameter)
+            .filter(|v| matches!(v.causality, Causality::Parameter | Causality::Input))
             .map(|v| v.value_reference)
-            .ok_or_else(|| format!("the FMU has no parameter {name}"))
+            .ok_or_else(|| format!("the FMU has no parameter or input {name}"))
     };
 
     let mut fmu = import.instantiate_cs("pedestrian", false, false)?;
     fmu.setup_experiment(None, 0.0, Some(args.run.duration))?;
     fmu.enter_initialization_mode()?;
-    for (name, value) in &args.set {
-        fmu.set_real(&[parameter(name)?], &[*value])
-            .map_err(|e| format!("{name} = {value} was refused ({e}); docs/variables.md lists the ranges"))?;
+    for setting in &args.run.set {
+        let (name, vr) = (setting.variable.name, parameter(setting.variable.name)?);
+        let set = match (setting.variable.kind(), setting.value) {
+            (Kind::Real, Value::Real(x)) => fmu.set_real(&[vr], &[x]),
+            (Kind::Boolean, Value::Boolean(b)) => fmu.set_boolean(&[vr], &[i32::from(b)]),
+            _ => unreachable!("a setting has its variable's type"),
+        };
+        set.map_err(|e| format!("{name} = {:?} was refused ({e})", setting.value))?;
     }
     let clock = Instant::now();
     fmu.exit_initialization_mode()?;
@@ -115,7 +113,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         vec![0; booleans.len()],
     );
     let mut sample =
-        |fmu: &mut fmi::fmi2::instance::InstanceCS, t: f64| -> Result<report::Row, fmi::fmi2::Fmi2Error> {
+        |fmu: &mut fmi::fmi2::instance::InstanceCS, t: f64| -> Result<csv::Row, fmi::fmi2::Fmi2Error> {
             fmu.get_real(&reals, &mut r)?;
             fmu.get_integer(&integers, &mut i)?;
             fmu.get_boolean(&booleans, &mut b)?;
@@ -126,7 +124,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 Source::Boolean(k) => f64::from(u8::from(b[k] != 0)),
             }))
         };
-    let (steps, csv, png) = args.run.plan();
+    let (steps, csv_path, png) = args.run.plan();
     let mut rows = Vec::with_capacity(steps + 1);
     rows.push(sample(&mut fmu, 0.0)?);
     let clock = Instant::now();
@@ -142,8 +140,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
     let mut weight = [0.0; 2];
     fmu.get_real(&[parameter("m")?, parameter("g")?], &mut weight)?;
-    report::write_rows(&csv, &rows)?;
-    report::plot_rows(
+    csv::write_rows(&csv_path, &rows)?;
+    plot::plot_rows(
         &png,
         &rows,
         "Ground reaction forces through the FMI 2.0 FMU (fmi crate)",
@@ -165,9 +163,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     println!(
         "  steps walked {}",
-        rows.last().map_or(0.0, |r| r[report::column("step_count")])
+        rows.last().map_or(0.0, |r| r[csv::column("step_count")])
     );
-    println!("{}", report::summary(&rows, weight[0] * weight[1]));
-    println!("  wrote {} and {}", csv.display(), png.display());
+    println!("{}", summary::summary(&rows, weight[0] * weight[1]));
+    println!("  wrote {} and {}", csv_path.display(), png.display());
     Ok(())
 }
