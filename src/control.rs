@@ -198,12 +198,24 @@ fn lqr_gain(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Option<DMatrix<f64>> {
     let m = b.ncols();
     let q = DMatrix::<f64>::identity(n, n);
     let r = DMatrix::<f64>::identity(m, m);
+    dlqr(a, b, &q, &r).map(|(gain, _)| gain)
+}
+
+/// Discrete LQR of x' = A x + B u with cost Σ (xᵀQx + uᵀRu), no discount: the gain
+/// K = (R + BᵀPB)⁻¹ BᵀPA and P, from iterating the Riccati equation from P = Q;
+/// `None` if it does not converge in 100 000 iterations or overflows.
+fn dlqr(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+) -> Option<(DMatrix<f64>, DMatrix<f64>)> {
     let mut p = q.clone();
     for _ in 0..100_000 {
         let btp = b.transpose() * &p;
-        let s = &r + &btp * b;
+        let s = r + &btp * b;
         let gain = s.clone().lu().solve(&(&btp * a))?;
-        let next = &q + a.transpose() * &p * a - a.transpose() * &p * b * &gain;
+        let next = q + a.transpose() * &p * a - a.transpose() * &p * b * &gain;
         let change = (&next - &p).amax() / next.amax().max(1.0);
         p = next;
         if !p.iter().all(|x| x.is_finite()) {
@@ -211,8 +223,363 @@ fn lqr_gain(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Option<DMatrix<f64>> {
         }
         if change < 1e-13 {
             let btp = b.transpose() * &p;
-            return (&r + &btp * b).lu().solve(&(&btp * a));
+            let gain = (r + &btp * b).lu().solve(&(&btp * a))?;
+            return Some((gain, p));
         }
     }
     None
+}
+
+#[cfg(test)]
+mod tests {
+    //! The LQR solver against cases with known answers: scalar systems (the positive
+    //! root of the scalar Riccati equation), diagonal and rotated-diagonal systems
+    //! (which decouple into scalars), a double integrator (its P is the closed loop's
+    //! cost, found by summing it), the discount, and the systems it must refuse.
+
+    use nalgebra::{DMatrix, Rotation3};
+
+    use super::*;
+    use crate::params::{Params, Tolerances};
+    use crate::walker::Gait;
+
+    /// The positive root of the scalar DARE p = q + a²p − a²b²p²/(r + b²p), i.e. of
+    /// b²p² + (r(1 − a²) − q b²) p − q r = 0, and the gain k = b p a / (r + b² p).
+    fn scalar_lqr(a: f64, b: f64, q: f64, r: f64) -> (f64, f64) {
+        let c = r * (1.0 - a * a) - q * b * b;
+        let p = (-c + (c * c + 4.0 * b * b * q * r).sqrt()) / (2.0 * b * b);
+        (b * p * a / (r + b * b * p), p)
+    }
+
+    /// Q + AᵀPA − AᵀPB (R + BᵀPB)⁻¹ BᵀPA − P, relative to |P|.
+    fn dare_residual(
+        a: &DMatrix<f64>,
+        b: &DMatrix<f64>,
+        q: &DMatrix<f64>,
+        r: &DMatrix<f64>,
+        p: &DMatrix<f64>,
+    ) -> f64 {
+        let btpa = b.transpose() * p * a;
+        let s = r + b.transpose() * p * b;
+        let k = s.lu().solve(&btpa).unwrap();
+        let residual = q + a.transpose() * p * a - btpa.transpose() * k - p;
+        residual.amax() / p.amax()
+    }
+
+    /// P of the discounted problem lqr_gain solves, recovered from its gain: the
+    /// closed loop's cost, P = Q + KᵀRK + (β(A − BK))ᵀ P β(A − BK), summed.
+    fn discounted_cost(a: &DMatrix<f64>, b: &DMatrix<f64>, k: &DMatrix<f64>) -> DMatrix<f64> {
+        let n = a.nrows();
+        let closed = (a - b * k) * DISCOUNT;
+        let step_cost = DMatrix::identity(n, n) + k.transpose() * k;
+        let mut p = DMatrix::zeros(n, n);
+        let mut power = DMatrix::identity(n, n);
+        for _ in 0..2000 {
+            p += power.transpose() * &step_cost * &power;
+            power = &closed * power;
+        }
+        p
+    }
+
+    fn spectral_radius(m: &DMatrix<f64>) -> f64 {
+        m.complex_eigenvalues()
+            .iter()
+            .map(|z| z.norm())
+            .fold(0.0, f64::max)
+    }
+
+    fn diag(x: &[f64]) -> DMatrix<f64> {
+        DMatrix::from_diagonal(&DVector::from_row_slice(x))
+    }
+
+    fn scalar(x: f64) -> DMatrix<f64> {
+        DMatrix::from_element(1, 1, x)
+    }
+
+    /// An orthogonal 3 × 3 matrix with no zero entries.
+    fn rotation() -> DMatrix<f64> {
+        let t = Rotation3::from_euler_angles(0.3, -0.7, 1.1);
+        DMatrix::from_iterator(3, 3, t.matrix().iter().copied())
+    }
+
+    #[test]
+    fn scalar_systems_match_the_positive_root_of_the_riccati_equation() {
+        // (a, b, q, r): unstable, flipping, stable, neutral, weakly actuated.
+        let cases = [
+            (2.0, 1.0, 1.0, 1.0),
+            (-1.5, 0.3, 2.0, 0.5),
+            (0.5, 1.0, 1.0, 1.0),
+            (1.0, 1.0, 1.0, 1.0),
+            (-1.08, 0.05, 1.0, 4.0),
+            (3.0, 2.0, 0.1, 10.0),
+        ];
+        let mut worst = (0.0f64, 0.0f64);
+        for (a, b, q, r) in cases {
+            let (k_exact, p_exact) = scalar_lqr(a, b, q, r);
+            let (k, p) = dlqr(&scalar(a), &scalar(b), &scalar(q), &scalar(r)).expect("stabilisable");
+            let (k, p) = (k[(0, 0)], p[(0, 0)]);
+            let error = ((k - k_exact).abs() / k_exact.abs(), (p - p_exact).abs() / p_exact);
+            worst = (worst.0.max(error.0), worst.1.max(error.1));
+            assert!(
+                error.0 < 1e-11 && error.1 < 1e-11,
+                "(a, b, q, r) = {:?}: K {k} vs {k_exact}, P {p} vs {p_exact}",
+                (a, b, q, r)
+            );
+            let residual = dare_residual(&scalar(a), &scalar(b), &scalar(q), &scalar(r), &scalar(p));
+            assert!(
+                residual < 1e-12,
+                "{:?}: DARE residual {residual:.2e}",
+                (a, b, q, r)
+            );
+            assert!(
+                (a - b * k).abs() < 1.0,
+                "{:?}: closed loop {}",
+                (a, b, q, r),
+                a - b * k
+            );
+        }
+        println!(
+            "scalar cases: K off by {:.1e}, P by {:.1e} (relative)",
+            worst.0, worst.1
+        );
+        // The textbook case a = 2, b = q = r = 1: P = 2 + √5, K = the golden ratio φ,
+        // closed loop a − K = 1/φ².
+        let golden = 0.5 * (1.0 + 5f64.sqrt());
+        let (k, p) = dlqr(&scalar(2.0), &scalar(1.0), &scalar(1.0), &scalar(1.0)).unwrap();
+        assert!((p[(0, 0)] - (2.0 + 5f64.sqrt())).abs() < 1e-12);
+        assert!((k[(0, 0)] - golden).abs() < 1e-12, "K = {}", k[(0, 0)]);
+        assert!((2.0 - k[(0, 0)] - 1.0 / (golden * golden)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn lqr_gain_is_the_scalar_answer_of_the_discounted_system() {
+        // lqr_gain: unit weights, A and B scaled by β (cost Σ β^(2j) (x² + u²)).
+        for (a, b) in [(2.0, 1.0), (-1.5, 0.3), (0.5, 1.0), (-1.0, 0.2)] {
+            let (k_exact, _) = scalar_lqr(DISCOUNT * a, DISCOUNT * b, 1.0, 1.0);
+            let k = lqr_gain(&scalar(a), &scalar(b)).expect("stabilisable")[(0, 0)];
+            assert!(
+                (k - k_exact).abs() < 1e-11 * k_exact.abs(),
+                "(a, b) = ({a}, {b}): K {k} vs {k_exact}"
+            );
+            assert!((a - b * k).abs() < 1.0, "({a}, {b}): closed loop {}", a - b * k);
+        }
+    }
+
+    #[test]
+    fn diagonal_multi_input_system_decouples_into_scalar_problems() {
+        let (a, b, q, r) = (
+            [2.0, -1.5, 0.5],
+            [1.0, 0.5, 2.0],
+            [1.0, 3.0, 0.5],
+            [1.0, 0.2, 4.0],
+        );
+        let (k, p) = dlqr(&diag(&a), &diag(&b), &diag(&q), &diag(&r)).unwrap();
+        for i in 0..3 {
+            let (k_exact, p_exact) = scalar_lqr(a[i], b[i], q[i], r[i]);
+            assert!(
+                (k[(i, i)] - k_exact).abs() < 1e-11 * k_exact.abs(),
+                "K[{i}{i}] {}",
+                k[(i, i)]
+            );
+            assert!(
+                (p[(i, i)] - p_exact).abs() < 1e-11 * p_exact,
+                "P[{i}{i}] {}",
+                p[(i, i)]
+            );
+            for j in (0..3).filter(|&j| j != i) {
+                assert!(
+                    k[(i, j)].abs() < 1e-15 && p[(i, j)].abs() < 1e-15,
+                    "coupling at {i}{j}"
+                );
+            }
+        }
+        let residual = dare_residual(&diag(&a), &diag(&b), &diag(&q), &diag(&r), &p);
+        assert!(residual < 1e-12, "DARE residual {residual:.2e}");
+        assert!(spectral_radius(&(diag(&a) - diag(&b) * &k)) < 1.0);
+    }
+
+    #[test]
+    fn rotated_diagonal_system_with_an_unactuated_stable_mode_has_the_rotated_answer() {
+        // x = T z with T orthogonal: z' = D z + B_d u, unit weights stay unit weights,
+        // so K = K_d Tᵀ and P = T P_d Tᵀ, fully coupled. Two inputs for three modes:
+        // the third (0.5) is stable and unactuated, P_d there is 1 / (1 − (β 0.5)²).
+        let t = rotation();
+        let d = [2.0, -1.5, 0.5];
+        let b_d = DMatrix::from_row_slice(3, 2, &[1.0, 0.0, 0.0, 0.5, 0.0, 0.0]);
+        let a = &t * diag(&d) * t.transpose();
+        let b = &t * &b_d;
+        let gain = lqr_gain(&a, &b).expect("stabilisable");
+        let mut k_d = DMatrix::zeros(2, 3);
+        let mut p_d = DMatrix::zeros(3, 3);
+        for i in 0..2 {
+            let (k, p) = scalar_lqr(DISCOUNT * d[i], DISCOUNT * b_d[(i, i)], 1.0, 1.0);
+            k_d[(i, i)] = k;
+            p_d[(i, i)] = p;
+        }
+        p_d[(2, 2)] = 1.0 / (1.0 - (DISCOUNT * d[2]).powi(2));
+        let k_exact = &k_d * t.transpose();
+        let p_exact = &t * &p_d * t.transpose();
+        let error = (&gain - &k_exact).amax() / k_exact.amax();
+        println!("rotated system: K off by {error:.1e} (relative)");
+        assert!(error < 1e-11, "K = {gain}, expected {k_exact}");
+        // The same through dlqr on the discounted matrices, with P.
+        let (a_b, b_b) = (&a * DISCOUNT, &b * DISCOUNT);
+        let (i3, i2) = (DMatrix::identity(3, 3), DMatrix::identity(2, 2));
+        let (k, p) = dlqr(&a_b, &b_b, &i3, &i2).unwrap();
+        assert_eq!(k, gain, "lqr_gain is dlqr of the discounted system");
+        assert!(
+            (&p - &p_exact).amax() < 1e-11 * p_exact.amax(),
+            "P = {p}, expected {p_exact}"
+        );
+        let residual = dare_residual(&a_b, &b_b, &i3, &i2, &p);
+        assert!(residual < 1e-12, "DARE residual {residual:.2e}");
+        // The closed loop's multipliers are the scalar ones, d − b_d k_d, and the 0.5.
+        let mut expected: Vec<f64> = (0..2).map(|i| d[i] - b_d[(i, i)] * k_d[(i, i)]).collect();
+        expected.push(d[2]);
+        for z in (&a - &b * &gain).complex_eigenvalues().iter() {
+            let nearest = expected
+                .iter()
+                .map(|x| (z - Complex::new(*x, 0.0)).norm())
+                .fold(f64::MAX, f64::min);
+            assert!(
+                nearest < 1e-10,
+                "closed-loop multiplier {z}, expected {expected:?}"
+            );
+        }
+        assert!(spectral_radius(&(&a - &b * &gain)) < 1.0);
+    }
+
+    #[test]
+    fn double_integrator_gain_solves_the_riccati_equation_and_minimises_the_cost() {
+        // x = (position, velocity), unit time step, force input.
+        let a = DMatrix::from_row_slice(2, 2, &[1.0, 1.0, 0.0, 1.0]);
+        let b = DMatrix::from_row_slice(2, 1, &[0.5, 1.0]);
+        let (q, r) = (diag(&[1.0, 0.5]), scalar(2.0));
+        let (k, p) = dlqr(&a, &b, &q, &r).unwrap();
+        let residual = dare_residual(&a, &b, &q, &r, &p);
+        let radius = spectral_radius(&(&a - &b * &k));
+        println!(
+            "double integrator: K = {:?}, DARE residual {residual:.1e}, radius {radius:.4}",
+            k.as_slice()
+        );
+        assert!(residual < 1e-10, "DARE residual {residual:.2e}");
+        assert!(radius < 1.0, "closed loop radius {radius}");
+        // The cost of the closed loop from x0, summed, is x0ᵀ P x0, and any other
+        // gain costs more (by second order in the change).
+        let cost = |gain: &DMatrix<f64>, x0: &[f64]| {
+            let mut x = DVector::from_row_slice(x0);
+            let closed = &a - &b * gain;
+            let mut total = 0.0;
+            for _ in 0..2000 {
+                let u = gain * &x;
+                total += x.dot(&(&q * &x)) + u.dot(&(&r * &u));
+                x = &closed * x;
+            }
+            total
+        };
+        for x0 in [[1.0, 0.0], [0.0, 1.0], [1.0, -1.0]] {
+            let x = DVector::from_row_slice(&x0);
+            let optimal = cost(&k, &x0);
+            assert!(
+                (optimal - x.dot(&(&p * &x))).abs() < 1e-10 * optimal,
+                "cost {optimal}"
+            );
+            for j in 0..2 {
+                for step in [-1e-3, 1e-3] {
+                    let mut other = k.clone();
+                    other[(0, j)] += step;
+                    assert!(
+                        cost(&other, &x0) > optimal,
+                        "K{j} + {step} costs less from {x0:?}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn an_uncontrollable_unstable_mode_is_refused() {
+        // A = T diag(1.5, −0.8) Tᵀ (2 × 2), input only on the stable mode: no gain.
+        let (c, s) = (0.6f64, 0.8f64);
+        let t = DMatrix::from_row_slice(2, 2, &[c, -s, s, c]);
+        let with_mode = |lambda: f64| &t * diag(&[lambda, -0.8]) * t.transpose();
+        let b = &t * DMatrix::from_row_slice(2, 1, &[0.0, 1.0]);
+        let (i2, i1) = (DMatrix::identity(2, 2), DMatrix::identity(1, 1));
+        assert!(dlqr(&with_mode(1.5), &b, &i2, &i1).is_none());
+        assert!(lqr_gain(&with_mode(1.5), &b).is_none());
+        // Controllable through the other input direction: solvable.
+        let b_other = &t * DMatrix::from_row_slice(2, 1, &[1.0, 0.0]);
+        assert!(lqr_gain(&with_mode(1.5), &b_other).is_some());
+        // The discount's contract: an uncontrollable mode |λ| < 1/β (as the conservative
+        // walker's neutral energy mode, or the walking line's −1) is tolerated, left
+        // where it is with no gain on it; from 1/β ≈ 1.0101 on it is refused. Without
+        // the discount a neutral uncontrollable mode is refused.
+        for lambda in [-1.0, 1.0, 1.005] {
+            let gain = lqr_gain(&with_mode(lambda), &b).unwrap_or_else(|| panic!("λ = {lambda}"));
+            let on_mode = (&gain * t.column(0))[0];
+            assert!(on_mode.abs() < 1e-12, "λ = {lambda}: gain on the mode {on_mode}");
+            let closed = (&with_mode(lambda) - &b * &gain).complex_eigenvalues();
+            assert!(closed
+                .iter()
+                .any(|z| (z - Complex::new(lambda, 0.0)).norm() < 1e-12));
+            assert!(
+                closed.iter().any(|z| (z.re + 0.8).abs() > 0.1),
+                "the other mode is moved"
+            );
+        }
+        assert!(lqr_gain(&with_mode(1.02), &b).is_none());
+        assert!(dlqr(&with_mode(1.0), &b, &i2, &i1).is_none());
+    }
+
+    #[test]
+    fn design_gain_is_the_lqr_gain_for_the_scaled_weights_in_walker_coordinates() {
+        // "Unit weights on scaled deviations" = Q = S⁻², R = U⁻² on the raw A, B: the
+        // designed gain solves that DARE (discounted) and its closed loop is reported.
+        let conservative = Params {
+            zeta: 0.0,
+            push_off: false,
+            ..Params::default()
+        };
+        for params in [Params::default(), conservative] {
+            let gait = Gait::solve(&params, &Tolerances::default()).unwrap();
+            let fb = gait.feedback.as_ref().unwrap();
+            let q = diag(&STATE_SCALE.map(|x| 1.0 / (x * x)));
+            let r = diag(&CONTROL_SCALE.map(|x| 1.0 / (x * x)));
+            let (a, b) = (&fb.a * DISCOUNT, &fb.b * DISCOUNT);
+            let (k, p) = dlqr(&a, &b, &q, &r).unwrap();
+            let error = (&k - &fb.gain).amax() / fb.gain.amax();
+            let residual = dare_residual(&a, &b, &q, &r, &p);
+            println!(
+                "push_off {}: gain vs raw-coordinate LQR {error:.1e}, DARE {residual:.1e}",
+                params.push_off
+            );
+            assert!(error < 1e-8, "push_off {}: {error:.2e}", params.push_off);
+            assert!(
+                residual < 1e-10,
+                "push_off {}: DARE residual {residual:.2e}",
+                params.push_off
+            );
+            // Its own P: the discounted closed loop's cost, in the scaled coordinates.
+            let s_inv = diag(&STATE_SCALE.map(|x| 1.0 / x));
+            let u_inv = diag(&CONTROL_SCALE.map(|x| 1.0 / x));
+            let (s_scale, u_scale) = (diag(&STATE_SCALE), diag(&CONTROL_SCALE));
+            let (a_t, b_t) = (&s_inv * &fb.a * &s_scale, &s_inv * &fb.b * &u_scale);
+            let k_t = &u_inv * &fb.gain * &s_scale;
+            let p_t = discounted_cost(&a_t, &b_t, &k_t);
+            let residual_t = dare_residual(
+                &(&a_t * DISCOUNT),
+                &(&b_t * DISCOUNT),
+                &DMatrix::identity(STATE, STATE),
+                &DMatrix::identity(CONTROLS, CONTROLS),
+                &p_t,
+            );
+            assert!(residual_t < 1e-10, "scaled DARE residual {residual_t:.2e}");
+            let closed = &fb.a - &fb.b * &fb.gain;
+            assert!((spectral_radius(&closed) - fb.spectral_radius()).abs() < 1e-12);
+            assert!(spectral_radius(&(closed * DISCOUNT)) < 1.0);
+            if params.push_off {
+                assert!(fb.spectral_radius() < 1.0);
+            }
+        }
+    }
 }
