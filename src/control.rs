@@ -241,7 +241,7 @@ mod tests {
 
     use super::*;
     use crate::params::{Params, Tolerances};
-    use crate::walker::Gait;
+    use crate::gait_solve::Gait;
 
     /// The positive root of the scalar DARE p = q + a²p − a²b²p²/(r + b²p), i.e. of
     /// b²p² + (r(1 − a²) − q b²) p − q r = 0, and the gain k = b p a / (r + b² p).

@@ -619,7 +619,7 @@ struct CrateRun {
     changes: Vec<ContactChange>,
 }
 
-fn leg_of(o: &Outputs, leg: usize) -> &walker3d::walker::FootOutput {
+fn leg_of(o: &Outputs, leg: usize) -> &walker3d::FootOutput {
     if leg == LEFT {
         &o.left
     } else {
