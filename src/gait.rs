@@ -175,7 +175,7 @@ pub fn event_values(
             GaitEvent::Fall(Fall::ComBelowFeet) => y[ix::R + 2] - (deck.height(t) + k.r_foot),
             GaitEvent::Touchdown(_) => y[ix::R + 2] - touchdown_height - (deck.height(t) + k.r_foot),
             GaitEvent::Apex(_) => y[ix::V + 2] - deck.velocity.z,
-            // Not a crossing: found by counting events (integrate::Burst).
+            // Not a crossing: found by counting events (integrate::events::Burst).
             GaitEvent::Fall(Fall::LostFooting) => 1.0,
         };
     }
