@@ -56,7 +56,17 @@ impl DeckInput {
 
     /// Checks each component against the range of its input variable; the error
     /// names it (a deck that moves metres a step is no structure one walks on).
+    #[inline]
     pub fn validate(&self) -> Result<(), ParamError> {
-        crate::variables::check_deck(self)
+        use crate::variables::{check_deck, DECK_DISPLACEMENT, DECK_VELOCITY};
+        // Every step checks its input: the common case without a walk through the
+        // table, which names the bad input when there is one.
+        let fine = self.displacement.iter().all(|x| DECK_DISPLACEMENT.contains(*x))
+            && self.velocity.iter().all(|x| DECK_VELOCITY.contains(*x));
+        if fine {
+            Ok(())
+        } else {
+            check_deck(self)
+        }
     }
 }

@@ -306,8 +306,8 @@ const fn output(
 const ANGLE: Range = Range::open(-FRAC_PI_2, FRAC_PI_2, "rad");
 /// Deck motion beyond this is no structure a pedestrian walks on (a footbridge
 /// moves millimetres to centimetres, a long span a few metres).
-const DECK_DISPLACEMENT: Range = Range::closed(-10.0, 10.0, "m");
-const DECK_VELOCITY: Range = Range::closed(-10.0, 10.0, "m/s");
+pub const DECK_DISPLACEMENT: Range = Range::closed(-10.0, 10.0, "m");
+pub const DECK_VELOCITY: Range = Range::closed(-10.0, 10.0, "m/s");
 
 /// Every variable. Ranges of the model's parameters are physically meaningful bounds:
 /// a human body and leg, gravity of a planet one might walk on, angles of the chart.

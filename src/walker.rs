@@ -317,7 +317,15 @@ impl Walker {
     /// Advances the walker by `dt` with the deck moving at `deck`'s velocity from
     /// `deck`'s displacement (held over the step). On error the walker is unchanged.
     pub fn advance(&mut self, dt: f64, deck: &DeckInput) -> Result<Outputs, WalkerError> {
-        self.step(dt, deck, false).map(|(outputs, _)| outputs)
+        self.step(dt, deck)?;
+        Ok(self.outputs())
+    }
+
+    /// As [`Walker::advance`], without computing the outputs (read them with
+    /// [`Walker::outputs`] when they are wanted: a master that reads them only now
+    /// and then saves their cost).
+    pub fn step(&mut self, dt: f64, deck: &DeckInput) -> Result<(), WalkerError> {
+        self.go(dt, deck, false).map(|_| ())
     }
 
     /// As [`Walker::advance`], but stops at the first touchdown or liftoff inside the
@@ -330,18 +338,19 @@ impl Walker {
         dt: f64,
         deck: &DeckInput,
     ) -> Result<(Outputs, Option<f64>), WalkerError> {
+        let early = self.step_to_contact_change(dt, deck)?;
+        Ok((self.outputs(), early))
+    }
+
+    /// [`Walker::advance_to_contact_change`] without computing the outputs.
+    pub fn step_to_contact_change(&mut self, dt: f64, deck: &DeckInput) -> Result<Option<f64>, WalkerError> {
         let t0 = self.state.time;
-        let (outputs, stopped) = self.step(dt, deck, true)?;
-        Ok((outputs, stopped.then_some(self.state.time - t0)))
+        let stopped = self.go(dt, deck, true)?;
+        Ok(stopped.then_some(self.state.time - t0))
     }
 
     /// One step; with `stop_at_contact`, whether it stopped at a contact change.
-    fn step(
-        &mut self,
-        dt: f64,
-        deck: &DeckInput,
-        stop_at_contact: bool,
-    ) -> Result<(Outputs, bool), WalkerError> {
+    fn go(&mut self, dt: f64, deck: &DeckInput, stop_at_contact: bool) -> Result<bool, WalkerError> {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(WalkerError::Input(format!(
                 "the time step must be finite and positive, not {dt}"
@@ -356,7 +365,7 @@ impl Walker {
         let saved = self.state;
         let result = self.advance_inner(dt, deck, &mut NoSamples, stop_at_contact);
         match result {
-            Ok(stopped) => Ok((self.outputs(), stopped)),
+            Ok(stopped) => Ok(stopped),
             Err(e) => {
                 self.state = saved;
                 Err(e)

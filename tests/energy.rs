@@ -34,6 +34,7 @@ fn energy_is_conserved_without_damping_or_push_off() {
         touchdowns >= 10 && liftoffs >= 10,
         "{touchdowns} touchdowns, {liftoffs} liftoffs"
     );
+    println!("MEAS cons {touchdowns} {liftoffs} {}", last.step_count);
     assert!(worst <= 1e-8, "relative energy drift {worst:.3e}");
     println!("relative energy drift over 10 steps: {worst:.3e}");
 }
@@ -59,6 +60,7 @@ fn energy_balance_holds_with_damping_and_push_off() {
         per_step.abs() < 1e-6 * b.damper_loss,
         "net work per step {per_step:.3e} J"
     );
+    println!("MEAS balance worst {worst:.3e} per_step/damper {:.3e} b {b:?} touchdowns", per_step.abs()/b.damper_loss);
     assert!(worst <= 1e-9, "energy balance residual {worst:.3e}");
 }
 
@@ -84,5 +86,6 @@ fn power_balance_holds_on_a_moving_deck() {
         b.deck_work.abs() > 1e-3,
         "the deck does work on the walker: {b:?}"
     );
+    println!("MEAS deck worst {worst:.3e} b {b:?}");
     assert!(worst <= 1e-9, "power balance residual {worst:.3e} of the energy");
 }

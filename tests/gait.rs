@@ -57,6 +57,7 @@ fn solved_gait_is_mirror_periodic_and_walks_200_steps_at_the_asked_frequency() {
         );
         println!("f_step {f_step}: apex mismatch {worst:.2e}, realised frequency {error:.2e} off");
         let orbit_state = orbit.apex.to_array();
+        println!("MEAS f {f_step} residual {:.3e} last-vs-orbit {:.3e}", orbit.residual, max_abs_diff(&apexes.last().unwrap().apex.to_array(), &orbit_state));
         assert!(max_abs_diff(&apexes.last().unwrap().apex.to_array(), &orbit_state) < 1e-8);
     }
 }
@@ -110,6 +111,7 @@ fn walker_started_off_the_orbit_returns_to_it() {
         );
     }
     let scale = orbit.apex.d.z;
+    println!("MEAS dev0 {:.3e} dev50 {:.3e} scale {scale} max over 45..60 {:.3e}", deviation[0], deviation[50], deviation[45..].iter().cloned().fold(0.0,f64::max));
     assert!(
         deviation[50] < 1e-6 * scale,
         "after 50 steps the deviation is {:.3e}",
@@ -167,6 +169,7 @@ fn walkers_across_the_papers_parameter_range_all_find_their_gait_and_walk() {
                     let mut walker = Walker::new(params).unwrap_or_else(|e| panic!("{params:?}: {e}"));
                     let apexes = walk_apexes(&mut walker, 20);
                     let period = (apexes[20].time - apexes[0].time) / 20.0;
+                    println!("MEAS corner {:.3e}", (period * f_step - 1.0).abs());
                     assert!(
                         (period * f_step - 1.0).abs() < 1e-6,
                         "{params:?}: step period {period}"

@@ -42,6 +42,7 @@ fn outputs_do_not_depend_on_the_communication_step() {
     let coarse = sampled(1e-2, 1e-2, 4.9);
     let mut worst = 0.0f64;
     for ((a, b), c) in fine.iter().zip(&mid).zip(&coarse) {
+        println!("MEAS tdiff {:.3e} {:.3e}", (a.time - c.time).abs(), (b.time - c.time).abs());
         assert!((a.time - c.time).abs() < 1e-9 && (b.time - c.time).abs() < 1e-9);
         worst = worst
             .max(force_difference_bw(a, b, weight))
@@ -90,6 +91,7 @@ fn ground_reaction_force_equals_mass_times_acceleration_plus_gravity() {
         checked.0 > 1000 && checked.1 > 1000,
         "single and double support checked: {checked:?}"
     );
+    println!("MEAS forcelaw {worst:.3e} {checked:?}");
     assert!(worst < 1e-6, "GRF differs from m (a + g) by {worst:.3e} BW");
 }
 
@@ -166,6 +168,7 @@ fn early_returns_stop_at_each_contact_change_and_change_nothing_else() {
                 n += 1;
                 let p = plain.advance(grid, &DeckInput::default()).unwrap();
                 worst = worst.max(force_difference_bw(&o, &p, weight));
+                println!("MEAS grid tdiff {:.3e}", (o.time - p.time).abs());
                 assert!((o.time - p.time).abs() < 1e-12, "back on the grid");
             }
         }
@@ -173,6 +176,7 @@ fn early_returns_stop_at_each_contact_change_and_change_nothing_else() {
     }
     // Two touchdowns and two liftoffs per gait cycle of 1/0.9 s.
     assert!(stops >= 12, "{stops} early returns in {duration} s");
+    println!("MEAS early worst {worst:.3e} stops {stops}");
     assert_eq!(stops, changes, "every contact change of the walk was a stop");
     assert!(
         worst < 1e-9,

@@ -25,6 +25,11 @@ fn forces_have_the_shape_of_walking_from_1_6_to_2_2_hz() {
         let series = csv::force_series(&rows);
         let m = GaitMetrics::compute(&series, params.weight()).unwrap();
         assert!(m.stances.len() >= 8, "{f_step} Hz: {} stances", m.stances.len());
+        let sp = |name: &str, f: &dyn Fn(&walker3d::metrics::StanceMetrics) -> f64| { let s = m.spread(f); println!("MEAS {f_step} {name}: mean {:.5} min {:.5} max {:.5}", s.mean, s.min, s.max); };
+        sp("p1", &|s| s.vertical_peaks.0); sp("p2", &|s| s.vertical_peaks.1); sp("valley", &|s| s.valley);
+        sp("depth", &|s| s.vertical_peaks.0.min(s.vertical_peaks.1) - s.valley);
+        sp("braking", &|s| s.braking); sp("propulsion", &|s| s.propulsion); sp("latpeak", &|s| s.lateral_peak); sp("latmean", &|s| s.lateral_mean.abs()); sp("dur", &|s| s.duration);
+        println!("MEAS {f_step} nst {} ds {:.5} dlfv {:?} dlfl {:?} meanv-1 {:.3e} ferr {:.3e}", m.stances.len(), m.double_support_fraction, m.dlf_vertical, m.dlf_lateral, m.mean_vertical-1.0, m.step_frequency/f_step-1.0);
         for s in &m.stances {
             let (p1, p2) = s.vertical_peaks;
             assert!(
@@ -43,6 +48,7 @@ fn forces_have_the_shape_of_walking_from_1_6_to_2_2_hz() {
             let argmin = (0..f.len()).min_by(|&a, &b| f[a][0].total_cmp(&f[b][0])).unwrap();
             let argmax = (0..f.len()).max_by(|&a, &b| f[a][0].total_cmp(&f[b][0])).unwrap();
             assert!(argmin < argmax, "{f_step} Hz: braking before propulsion");
+            println!("MEAS {f_step} argmin {:.4} argmax {:.4} n {}", argmin as f64 / f.len() as f64, argmax as f64 / f.len() as f64, f.len());
         }
         assert!(
             m.lateral_alternates,
@@ -55,6 +61,7 @@ fn forces_have_the_shape_of_walking_from_1_6_to_2_2_hz() {
         let (half, _) = harmonic(&lateral, cycles);
         for k in [2.0, 3.0, 4.0] {
             let (other, _) = harmonic(&lateral, k * cycles);
+            println!("MEAS {f_step} lat harmonic {k}: ratio {:.4}", other / half);
             assert!(
                 other < 0.5 * half,
                 "{f_step} Hz: lateral harmonic {k}·f/2 {other:.4} vs f/2 {half:.4}"

@@ -219,14 +219,15 @@ impl Instance {
             ));
         };
         let result = if stop_at_contact {
-            walker.advance_to_contact_change(step, &self.inputs)
+            walker.step_to_contact_change(step, &self.inputs)
         } else {
-            walker.advance(step, &self.inputs).map(|o| (o, None))
+            walker.step(step, &self.inputs).map(|()| None)
         };
         match result {
-            Ok((outputs, early)) => {
+            Ok(early) => {
                 self.time += early.unwrap_or(step);
-                self.outputs = Some(outputs);
+                // Computed on the first get (a host that reads now and then pays less).
+                self.outputs = None;
                 Ok(early.is_some())
             }
             Err(e @ WalkerError::Walk(_)) => {
