@@ -2,17 +2,21 @@
 //! and velocity at the walker, [`DeckInput`]) and what the physics sees over a step
 //! (the deck's height and velocity, held at constant velocity, [`Deck`]).
 
-use nalgebra::Vector3;
+use nalgebra::{Vector2, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::params::ParamError;
 
 /// Deck motion over one integration interval, in the walker's frame: its height is
-/// z(t) = z_ref + v_z (t − t_ref) and its velocity v is constant (a first-order
-/// hold that keeps height and velocity consistent within the step).
+/// z(t) = z_ref + v_z (t − t_ref), its horizontal displacement s(t) = s_ref + v_xy
+/// (t − t_ref), and its velocity v is constant (a first-order hold that keeps
+/// displacement and velocity consistent within the step).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Deck {
     pub z_ref: f64,
+    /// Horizontal displacement at `t_ref`, m: the walker's walking line and start
+    /// are on the deck's material, which has moved by this much.
+    pub shift_ref: Vector2<f64>,
     pub t_ref: f64,
     pub velocity: Vector3<f64>,
 }
@@ -21,12 +25,18 @@ impl Deck {
     /// A deck that does not move, at height 0.
     pub const STILL: Deck = Deck {
         z_ref: 0.0,
+        shift_ref: Vector2::new(0.0, 0.0),
         t_ref: 0.0,
         velocity: Vector3::new(0.0, 0.0, 0.0),
     };
 
     pub fn height(&self, t: f64) -> f64 {
         self.z_ref + self.velocity.z * (t - self.t_ref)
+    }
+
+    /// The horizontal displacement at `t`, m.
+    pub fn shift(&self, t: f64) -> Vector2<f64> {
+        self.shift_ref + Vector2::new(self.velocity.x, self.velocity.y) * (t - self.t_ref)
     }
 }
 

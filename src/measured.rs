@@ -515,7 +515,26 @@ mod tests {
             "double support {}",
             m.double_support_fraction
         );
-        assert!((m.mean_vertical - 1.0).abs() < 1e-12);
+        // The body weight is the window's mean vertical force, so `m.mean_vertical` is 1 by
+        // construction; what the estimate rests on is a steady walk: each step of the
+        // window on its own has that mean (measured 0.9954 and 1.0047 of it).
+        let touchdowns: Vec<usize> = walk
+            .stances
+            .iter()
+            .map(|s| s.first)
+            .filter(|&i| (m.window.start..=m.window.end).contains(&i))
+            .collect();
+        assert_eq!(touchdowns.len(), m.window.steps + 1, "{touchdowns:?}");
+        for w in touchdowns.windows(2) {
+            let mean = (w[0]..w[1]).map(|i| walk.series.total(i)[2]).sum::<f64>() / (w[1] - w[0]) as f64;
+            let ratio = mean / walk.body_weight;
+            assert!(
+                (ratio - 1.0).abs() < 6e-3,
+                "the step from sample {} to {} has a mean vertical force of {ratio:.4} BW",
+                w[0],
+                w[1]
+            );
+        }
         let within = |what: &str, v: f64, lo: f64, hi: f64| {
             assert!(v >= lo && v <= hi, "{what} {v} not in [{lo}, {hi}]")
         };

@@ -477,13 +477,15 @@ mod tests {
                     + 0.05 * (2.0 * PI * 2.0 * t + 2.0).sin()
             })
             .collect();
+        // Amplitudes measured to 1.2e-15, phases to 6.7e-15 rad, the empty bin 1.0e-16.
+        let (amplitude, phase) = (1e-13, 1e-12);
         let (a, p) = harmonic(&x, 4.0);
-        assert!((a - 0.4).abs() < 1e-12 && (p - 0.3).abs() < 1e-12, "{a} {p}");
+        assert!((a - 0.4).abs() < amplitude && (p - 0.3).abs() < phase, "{a} {p}");
         let (a, p) = harmonic(&x, 8.0);
-        assert!((a - 0.1).abs() < 1e-12 && (p + 1.2).abs() < 1e-12, "{a} {p}");
+        assert!((a - 0.1).abs() < amplitude && (p + 1.2).abs() < phase, "{a} {p}");
         let (a, p) = harmonic(&x, 2.0);
-        assert!((a - 0.05).abs() < 1e-12 && (p - 2.0).abs() < 1e-12, "{a} {p}");
-        assert!(harmonic(&x, 6.0).0 < 1e-12);
+        assert!((a - 0.05).abs() < amplitude && (p - 2.0).abs() < phase, "{a} {p}");
+        assert!(harmonic(&x, 6.0).0 < 1e-14);
     }
 
     /// A synthetic walk sampled every `dt`: each foot's stance lasts `ts` samples and a
@@ -520,10 +522,12 @@ mod tests {
         let (dt, tp, ts) = (1e-3, 500, 600);
         let s = synthetic(dt, 6000, tp, ts, |t, _| [0.0, 0.0, 500.0 + 100.0 * t]);
         let m = GaitMetrics::compute(&s, 700.0).unwrap();
-        assert!((m.step_frequency - 2.0).abs() < 1e-9, "{}", m.step_frequency);
-        assert!((m.stance_time - 0.6).abs() < 1e-9, "{}", m.stance_time);
+        // Every value here measured exact or within 1.1e-16 (one rounding).
+        let tol = 1e-14;
+        assert!((m.step_frequency - 2.0).abs() < tol, "{}", m.step_frequency);
+        assert!((m.stance_time - 0.6).abs() < tol, "{}", m.stance_time);
         assert!(
-            (m.double_support_fraction - 0.2).abs() < 1e-9,
+            (m.double_support_fraction - 0.2).abs() < tol,
             "{}",
             m.double_support_fraction
         );
@@ -531,13 +535,13 @@ mod tests {
         assert!(m.window.steps >= 8);
         // A linear ramp: first peak at mid-stance, second at the end, valley = first peak.
         let p2 = (500.0 + 100.0 * 0.599) / 700.0;
-        assert!((m.vertical_peaks.1 - p2).abs() < 1e-12, "{:?}", m.vertical_peaks);
+        assert!((m.vertical_peaks.1 - p2).abs() < tol, "{:?}", m.vertical_peaks);
         assert!(
-            (m.vertical_peaks.0 - (500.0 + 100.0 * 0.3) / 700.0).abs() < 1e-12,
+            (m.vertical_peaks.0 - (500.0 + 100.0 * 0.3) / 700.0).abs() < tol,
             "{:?}",
             m.vertical_peaks
         );
-        assert!((m.valley - m.vertical_peaks.0).abs() < 1e-12);
+        assert!((m.valley - m.vertical_peaks.0).abs() < tol);
     }
 
     #[test]
@@ -572,24 +576,27 @@ mod tests {
             }
         }
         let m = GaitMetrics::compute(&s, g).unwrap();
-        let close = |a: f64, b: f64| (a - b).abs() < 1e-9;
+        // Load factors measured to 5.8e-16, the mean to 1.7e-15, the empty bins 2.9e-17.
+        let close = |a: f64, b: f64| (a - b).abs() < 1e-13;
         assert!(
             close(m.dlf_vertical[0], a1) && close(m.dlf_vertical[1], a2) && close(m.dlf_vertical[2], a3),
             "{:?}",
             m.dlf_vertical
         );
         assert!(
-            close(m.dlf_lateral[0], b1) && m.dlf_lateral[1] < 1e-9,
+            close(m.dlf_lateral[0], b1) && m.dlf_lateral[1] < 3e-15,
             "{:?}",
             m.dlf_lateral
         );
         assert!(
-            close(m.dlf_longitudinal[0], c1) && m.dlf_longitudinal[1] < 1e-9,
+            close(m.dlf_longitudinal[0], c1) && m.dlf_longitudinal[1] < 3e-15,
             "{:?}",
             m.dlf_longitudinal
         );
+        // The mean of a force built as G (1 + sines) over whole periods, normalised by
+        // the G given, not by that mean.
         assert!(close(m.mean_vertical, 1.0));
-        assert!((m.step_frequency - f).abs() < 1e-9);
+        assert!((m.step_frequency - f).abs() < 1e-13); // measured exact
         assert!(m.lateral_alternates);
     }
 
@@ -610,21 +617,25 @@ mod tests {
             ]
         });
         let m = GaitMetrics::compute(&s, g).unwrap();
+        // The peaks fall between samples: measured 4.7e-6 off (braking and propulsion
+        // 2.3e-6); 100 times that would be looser than this bound.
         let tol = 1e-4;
         assert!(
             (m.vertical_peaks.0 - 1.1).abs() < tol && (m.vertical_peaks.1 - 1.1).abs() < tol,
             "{:?}",
             m.vertical_peaks
         );
-        assert!((m.valley - 0.9).abs() < tol, "{}", m.valley);
+        // The valley falls on a sample: measured 1.1e-16.
+        assert!((m.valley - 0.9).abs() < 1e-14, "{}", m.valley);
         assert!((m.braking + 0.2).abs() < tol && (m.propulsion - 0.2).abs() < tol);
-        assert!((m.lateral_peak - 0.05).abs() < tol);
+        assert!((m.lateral_peak - 0.05).abs() < 1e-15); // measured 6.9e-18
         assert!(m.lateral_alternates);
         for st in &m.stances {
             assert_eq!(st.lateral_mean < 0.0, st.stance.foot == Foot::Left);
         }
-        assert!((m.double_support_fraction - (ts - tp) as f64 / tp as f64).abs() < 1e-9);
-        assert!((m.stance_time - 0.65).abs() < 1e-9);
+        // Both measured exact.
+        assert!((m.double_support_fraction - (ts - tp) as f64 / tp as f64).abs() < 1e-14);
+        assert!((m.stance_time - 0.65).abs() < 1e-14);
     }
 
     #[test]

@@ -97,7 +97,7 @@ impl Frame {
 
     /// A horizontal vector of the walker's frame in the structure's (the rotation is
     /// skipped when the walker heads along x: the result is the same).
-    pub(crate) fn to_structure(&self, v: Vector2<f64>) -> Vector2<f64> {
+    pub(crate) fn in_structure(&self, v: Vector2<f64>) -> Vector2<f64> {
         if self.heading == 0.0 {
             v
         } else {
@@ -106,7 +106,7 @@ impl Frame {
     }
 
     /// A horizontal vector of the structure's frame in the walker's.
-    pub(crate) fn to_walker(&self, v: Vector2<f64>) -> Vector2<f64> {
+    pub(crate) fn in_walker(&self, v: Vector2<f64>) -> Vector2<f64> {
         self.rotation.inverse() * v
     }
 }
@@ -131,7 +131,7 @@ pub(crate) struct Instant<'a> {
 /// The outputs at `at`, in the structure's frame.
 pub(crate) fn outputs(k: &Constants, frame: &Frame, inv_weight: f64, at: &Instant) -> Outputs {
     let to_structure = |v: Vector3<f64>| {
-        let h = frame.to_structure(Vector2::new(v.x, v.y));
+        let h = frame.in_structure(Vector2::new(v.x, v.y));
         Vector3::new(h.x, h.y, v.z)
     };
     let (y, phase) = (at.y, at.phase);
@@ -156,7 +156,7 @@ pub(crate) fn outputs(k: &Constants, frame: &Frame, inv_weight: f64, at: &Instan
         let foot_out = if let Some(s) = stance.filter(|_| at.on_structure) {
             // The material point of the deck under the foot: where it is now, less
             // how far the deck has moved.
-            let p = origin + frame.to_structure(foot(y, leg))
+            let p = origin + frame.in_structure(foot(y, leg))
                 - Vector2::new(at.displacement.x, at.displacement.y);
             FootOutput {
                 grf: to_structure(s.grf),

@@ -125,7 +125,8 @@ pub struct ApexRecord {
 impl ApexRecord {
     fn measure(time: f64, y: &StateVec, stance: Leg, k: &Constants, deck: &Deck, path_y: f64) -> Self {
         let apex = Apex::measure(y, stance, k.r_foot, deck, time);
-        let foot_offset = stance.mirror_sign() * (foot(y, stance).y - path_y);
+        // The walking line is on the deck: it moves with the deck's material.
+        let foot_offset = stance.mirror_sign() * (foot(y, stance).y - deck.shift(time).y - path_y);
         Self {
             time,
             stance,
@@ -306,9 +307,10 @@ impl Walker {
     fn walker_deck(&self, input: &DeckInput, t: f64) -> Deck {
         let v = self
             .frame
-            .to_walker(Vector2::new(input.velocity.x, input.velocity.y));
+            .in_walker(Vector2::new(input.velocity.x, input.velocity.y));
         Deck {
             z_ref: input.displacement.z,
+            shift_ref: self.frame.in_walker(Vector2::new(input.displacement.x, input.displacement.y)),
             t_ref: t,
             velocity: Vector3::new(v.x, v.y, input.velocity.z),
         }
@@ -423,8 +425,21 @@ impl Walker {
         }
         if !self.state.on_structure {
             samples.idle_until(t_start);
-            // Step onto the deck where it is now.
-            self.state.core.y[ix::R + 2] += input.displacement.z;
+            // Step onto the deck where it is now and move with it: the walker starts
+            // on its gait relative to the deck, at (x0, y0) of the deck's material.
+            let shift = self.frame.in_walker(Vector2::new(input.displacement.x, input.displacement.y));
+            let velocity = self.frame.in_walker(Vector2::new(input.velocity.x, input.velocity.y));
+            let y = &mut self.state.core.y;
+            y[ix::R] += shift.x;
+            y[ix::R + 1] += shift.y;
+            y[ix::R + 2] += input.displacement.z;
+            y[ix::V] += velocity.x;
+            y[ix::V + 1] += velocity.y;
+            y[ix::V + 2] += input.velocity.z;
+            for leg in Leg::BOTH {
+                let moved = foot(y, leg) + shift;
+                dynamics::set_foot(y, leg, moved);
+            }
             self.state.on_structure = true;
             self.state.deck = *input;
             self.state.held_since = self.state.time;
@@ -478,7 +493,7 @@ impl Walker {
         let held = self.walker_deck(&self.state.deck, self.state.held_since);
         let core = &mut self.state.core;
         let before = dynamics::spring_energy(&self.k, core.t, &core.y, &core.phase.support, &held);
-        let shift = self.frame.to_walker(Vector2::new(jump.x, jump.y));
+        let shift = self.frame.in_walker(Vector2::new(jump.x, jump.y));
         for leg in Leg::BOTH {
             if core.phase.support.contact[leg.index()] {
                 let moved = foot(&core.y, leg) + shift;

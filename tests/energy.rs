@@ -34,9 +34,9 @@ fn energy_is_conserved_without_damping_or_push_off() {
         touchdowns >= 10 && liftoffs >= 10,
         "{touchdowns} touchdowns, {liftoffs} liftoffs"
     );
-    println!("MEAS cons {touchdowns} {liftoffs} {}", last.step_count);
-    assert!(worst <= 1e-8, "relative energy drift {worst:.3e}");
     println!("relative energy drift over 10 steps: {worst:.3e}");
+    // measured 1.9e-13 (the spec asks for 1e-8)
+    assert!(worst <= 2e-11, "relative energy drift {worst:.3e}");
 }
 
 #[test]
@@ -50,18 +50,20 @@ fn energy_balance_holds_with_damping_and_push_off() {
         worst = worst.max(balance_residual(&last, e0).abs() / e0);
     }
     let b = last.balance;
+    // measured 31.0 J, 31.7 J and 0.73 J over the ten steps
     assert!(
-        b.damper_loss > 10.0 && b.push_work > 10.0 && b.liftoff_loss > 0.1,
+        b.damper_loss > 30.0 && b.push_work > 30.0 && b.liftoff_loss > 0.7,
         "{b:?}"
     );
     // On the periodic gait the push-off restores what damping and liftoffs take.
     let per_step = (b.push_work - b.damper_loss - b.liftoff_loss) / 10.0;
+    // measured 2.0e-10 of the damper loss
     assert!(
-        per_step.abs() < 1e-6 * b.damper_loss,
+        per_step.abs() < 2e-8 * b.damper_loss,
         "net work per step {per_step:.3e} J"
     );
-    println!("MEAS balance worst {worst:.3e} per_step/damper {:.3e} b {b:?} touchdowns", per_step.abs()/b.damper_loss);
-    assert!(worst <= 1e-9, "energy balance residual {worst:.3e}");
+    // measured 2.1e-13
+    assert!(worst <= 2e-11, "energy balance residual {worst:.3e}");
 }
 
 #[test]
@@ -82,10 +84,8 @@ fn power_balance_holds_on_a_moving_deck() {
         worst = worst.max(balance_residual(&o, e0).abs() / e0);
     }
     let b = walker.outputs().balance;
-    assert!(
-        b.deck_work.abs() > 1e-3,
-        "the deck does work on the walker: {b:?}"
-    );
-    println!("MEAS deck worst {worst:.3e} b {b:?}");
-    assert!(worst <= 1e-9, "power balance residual {worst:.3e} of the energy");
+    // measured 4.96 J
+    assert!(b.deck_work.abs() > 1.0, "the deck does work on the walker: {b:?}");
+    // measured 1.8e-13
+    assert!(worst <= 2e-11, "power balance residual {worst:.3e} of the energy");
 }

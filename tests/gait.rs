@@ -32,8 +32,9 @@ fn solved_gait_is_mirror_periodic_and_walks_200_steps_at_the_asked_frequency() {
         };
         let mut walker = Walker::new(params).unwrap_or_else(|e| panic!("f_step {f_step}: {e}"));
         let orbit = walker.gait().orbit;
+        // measured 2.9e-13 (at 2.0 Hz)
         assert!(
-            orbit.residual < 1e-10,
+            orbit.residual < 3e-11,
             "f_step {f_step}: solve residual {}",
             orbit.residual
         );
@@ -43,6 +44,7 @@ fn solved_gait_is_mirror_periodic_and_walks_200_steps_at_the_asked_frequency() {
             assert_ne!(pair[0].stance, pair[1].stance, "stance legs alternate");
             worst = worst.max(max_abs_diff(&pair[0].feedback_state(), &pair[1].feedback_state()));
         }
+        // measured 1.0e-10 (at 1.8 Hz); the spec asks for 1e-8
         assert!(
             worst < 1e-8,
             "f_step {f_step}: apex states differ from the mirrored previous by {worst:.3e}"
@@ -50,15 +52,20 @@ fn solved_gait_is_mirror_periodic_and_walks_200_steps_at_the_asked_frequency() {
         let span = apexes.last().unwrap().time - apexes[0].time;
         let realised = (apexes.len() - 1) as f64 / span;
         let error = (realised / f_step - 1.0).abs();
+        // measured 8.4e-11 (at 2.2 Hz); the spec asks for 1e-3
         assert!(
-            error < 1e-3,
+            error < 1e-8,
             "f_step {f_step}: realised {realised} Hz ({:.2e} off)",
             error
         );
         println!("f_step {f_step}: apex mismatch {worst:.2e}, realised frequency {error:.2e} off");
         let orbit_state = orbit.apex.to_array();
-        println!("MEAS f {f_step} residual {:.3e} last-vs-orbit {:.3e}", orbit.residual, max_abs_diff(&apexes.last().unwrap().apex.to_array(), &orbit_state));
-        assert!(max_abs_diff(&apexes.last().unwrap().apex.to_array(), &orbit_state) < 1e-8);
+        // measured 9.2e-11 (at 1.8 Hz)
+        let drift = max_abs_diff(&apexes.last().unwrap().apex.to_array(), &orbit_state);
+        assert!(
+            drift < 1e-8,
+            "f_step {f_step}: the 200th apex is {drift:.3e} off the orbit's"
+        );
     }
 }
 
@@ -74,12 +81,14 @@ fn controlled_gait_is_a_stable_limit_cycle_and_the_passive_one_is_not() {
     let closed = feedback.spectral_radius();
     println!("open-loop multipliers: {:?}", feedback.open_loop);
     println!("closed-loop multipliers: {:?}", feedback.closed_loop);
+    // measured 1.081 (docs/model.md §6)
     assert!(
-        open > 1.0,
+        open > 1.07,
         "the passive walker is unstable step to step (largest |multiplier| {open})"
     );
+    // measured 0.607 (docs/model.md §6)
     assert!(
-        closed < 0.9,
+        closed < 0.62,
         "every controlled multiplier is inside the unit circle (largest {closed})"
     );
 }
@@ -101,7 +110,8 @@ fn walker_started_off_the_orbit_returns_to_it() {
         "deviation per step: {:?}",
         deviation.iter().map(|d| format!("{d:.2e}")).collect::<Vec<_>>()
     );
-    assert!(deviation[0] > 4e-3, "the start is off the orbit");
+    // measured 2.2e-2: the +2 % of the forward speed
+    assert!(deviation[0] > 2e-2, "the start is off the orbit");
     // Shrinks every few steps: each deviation is below the one five steps earlier.
     for i in 5..50 {
         assert!(
@@ -111,9 +121,9 @@ fn walker_started_off_the_orbit_returns_to_it() {
         );
     }
     let scale = orbit.apex.d.z;
-    println!("MEAS dev0 {:.3e} dev50 {:.3e} scale {scale} max over 45..60 {:.3e}", deviation[0], deviation[50], deviation[45..].iter().cloned().fold(0.0,f64::max));
+    // measured 9.0e-11 = 1.2e-10 of the apex height (the spec asks for 1e-6 of it)
     assert!(
-        deviation[50] < 1e-6 * scale,
+        deviation[50] < 1e-8 * scale,
         "after 50 steps the deviation is {:.3e}",
         deviation[50]
     );
@@ -169,9 +179,9 @@ fn walkers_across_the_papers_parameter_range_all_find_their_gait_and_walk() {
                     let mut walker = Walker::new(params).unwrap_or_else(|e| panic!("{params:?}: {e}"));
                     let apexes = walk_apexes(&mut walker, 20);
                     let period = (apexes[20].time - apexes[0].time) / 20.0;
-                    println!("MEAS corner {:.3e}", (period * f_step - 1.0).abs());
+                    // measured 6.0e-10 (the worst of the sixteen)
                     assert!(
-                        (period * f_step - 1.0).abs() < 1e-6,
+                        (period * f_step - 1.0).abs() < 6e-8,
                         "{params:?}: step period {period}"
                     );
                     solved += 1;

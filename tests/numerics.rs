@@ -1,5 +1,6 @@
 //! Numerical properties: results independent of the communication step, the force
-//! law, exact save/restore, and a checked-in reference trajectory.
+//! law against the reported CoM trajectory, each foot's force along its leg, exact
+//! save/restore, and a checked-in reference trajectory.
 
 use std::path::PathBuf;
 
@@ -42,45 +43,47 @@ fn outputs_do_not_depend_on_the_communication_step() {
     let coarse = sampled(1e-2, 1e-2, 4.9);
     let mut worst = 0.0f64;
     for ((a, b), c) in fine.iter().zip(&mid).zip(&coarse) {
-        println!("MEAS tdiff {:.3e} {:.3e}", (a.time - c.time).abs(), (b.time - c.time).abs());
-        assert!((a.time - c.time).abs() < 1e-9 && (b.time - c.time).abs() < 1e-9);
+        // measured 4.1e-12 s (sums of 49 000 steps of 0.1 ms)
+        assert!((a.time - c.time).abs() < 4e-10 && (b.time - c.time).abs() < 4e-10);
         worst = worst
             .max(force_difference_bw(a, b, weight))
             .max(force_difference_bw(a, c, weight));
         assert_eq!(a.step_count, c.step_count);
     }
     println!("largest difference between 0.1, 1 and 10 ms steps: {worst:.3e} BW");
+    // measured 5.3e-11 BW (the spec asks for 1e-6)
     assert!(
-        worst < 1e-6,
+        worst < 5e-9,
         "forces differ by {worst:.3e} BW between communication steps"
     );
 }
 
+/// The spec's force law, by a route independent of the right-hand side: the CoM's
+/// acceleration is the second central difference of the reported CoM position,
+/// sampled every 0.1 ms, and the reported GRF (in double support the feet's sum) must
+/// be m (r̈ + g e_z).
 #[test]
-fn ground_reaction_force_equals_mass_times_acceleration_plus_gravity() {
+fn ground_reaction_force_equals_mass_times_the_acceleration_of_the_reported_com_plus_gravity() {
     let params = Params::default();
     let mut walker = Walker::new(params).unwrap();
     walker.advance(1.0, &DeckInput::default()).unwrap();
-    // Dense samples; the acceleration from central differences of the velocity.
-    let h = 1e-5;
+    let h = 1e-4;
     let mut rows = Vec::new();
     walker.run(2.0, h, &mut |o| rows.push(*o)).unwrap();
-    let mut worst = 0.0f64;
+    let (mut worst, mut worst_at) = (0.0f64, 0.0);
     let mut checked = (0, 0);
     for w in rows.windows(3) {
         let same_phase =
             |a: &Outputs, b: &Outputs| a.left.contact == b.left.contact && a.right.contact == b.right.contact;
         if !(same_phase(&w[0], &w[1]) && same_phase(&w[1], &w[2])) {
-            continue; // a touchdown or liftoff between the samples
+            continue; // a touchdown or liftoff between the samples: r̈ jumps or kinks there
         }
-        let acc = (w[2].com_velocity - w[0].com_velocity) / (2.0 * h);
+        let acc = (w[2].com - 2.0 * w[1].com + w[0].com) / (h * h);
         let expected = (acc + Vector3::new(0.0, 0.0, params.g)) * params.m;
-        worst = worst.max((w[1].grf - expected).amax() / params.weight());
-        let feet = w[1].left.grf + w[1].right.grf;
-        assert!(
-            (feet - w[1].grf).amax() < 1e-9,
-            "the feet's forces sum to the total"
-        );
+        let e = (w[1].grf - expected).amax() / params.weight();
+        if e > worst {
+            (worst, worst_at) = (e, w[1].time);
+        }
         if w[1].left.contact && w[1].right.contact {
             checked.1 += 1
         } else {
@@ -88,11 +91,47 @@ fn ground_reaction_force_equals_mass_times_acceleration_plus_gravity() {
         }
     }
     assert!(
-        checked.0 > 1000 && checked.1 > 1000,
+        checked.0 > 10_000 && checked.1 > 3_500,
         "single and double support checked: {checked:?}"
     );
-    println!("MEAS forcelaw {worst:.3e} {checked:?}");
-    assert!(worst < 1e-6, "GRF differs from m (a + g) by {worst:.3e} BW");
+    // measured 4.8e-7 BW: the integration error of the trajectory (rtol 1e-10) in its
+    // second difference, not the stencil's truncation (a five-point stencil gives the
+    // same); 1e-6 is the bound docs/model.md states, tighter than 100 times that.
+    assert!(
+        worst < 1e-6,
+        "GRF differs from m (r̈ + g) by {worst:.3e} BW at t = {worst_at} s"
+    );
+}
+
+/// Each foot's GRF acts along the line from its own contact point to the CoM (a
+/// massless leg hinged at the CoM carries no moment, docs/model.md §3), and pushes:
+/// in double support, where the total alone does not say how it is shared, and in
+/// single support.
+#[test]
+fn each_foots_force_points_from_its_contact_point_to_the_com() {
+    let mut walker = Walker::new(Params::default()).unwrap();
+    let mut rows = Vec::new();
+    walker.run(3.0, 1e-3, &mut |o| rows.push(*o)).unwrap();
+    let (mut worst, mut double) = (0.0f64, 0);
+    for o in &rows {
+        for foot in [&o.left, &o.right] {
+            if !foot.contact {
+                continue;
+            }
+            let p = Vector3::new(foot.contact_point.x, foot.contact_point.y, 0.0);
+            let along = (o.com - p).normalize();
+            assert!(foot.grf.dot(&along) > 0.0, "the foot pulls at t = {}", o.time);
+            worst = worst.max((foot.grf.normalize() - along).amax());
+        }
+        double += usize::from(o.left.contact && o.right.contact);
+    }
+    // measured 676 samples
+    assert!(double > 600, "{double} samples in double support");
+    // measured 3.3e-16
+    assert!(
+        worst < 4e-14,
+        "a foot's force is {worst:.3e} off the line to the CoM"
+    );
 }
 
 #[test]
@@ -168,18 +207,19 @@ fn early_returns_stop_at_each_contact_change_and_change_nothing_else() {
                 n += 1;
                 let p = plain.advance(grid, &DeckInput::default()).unwrap();
                 worst = worst.max(force_difference_bw(&o, &p, weight));
-                println!("MEAS grid tdiff {:.3e}", (o.time - p.time).abs());
+                // measured 4.1e-14 s (100 times would be looser than this bound)
                 assert!((o.time - p.time).abs() < 1e-12, "back on the grid");
             }
         }
         last = o;
     }
-    // Two touchdowns and two liftoffs per gait cycle of 1/0.9 s.
-    assert!(stops >= 12, "{stops} early returns in {duration} s");
-    println!("MEAS early worst {worst:.3e} stops {stops}");
+    // Two touchdowns and two liftoffs per gait cycle of 1/0.9 s: 14.4 in 4 s
+    // (measured 14).
+    assert!(stops >= 14, "{stops} early returns in {duration} s");
     assert_eq!(stops, changes, "every contact change of the walk was a stop");
+    // measured 4.1e-13 BW
     assert!(
-        worst < 1e-9,
+        worst < 4e-11,
         "on the grid the forces differ from plain steps by {worst:e} BW"
     );
 }

@@ -3,8 +3,11 @@
 use walker3d::variables::{Access, VARIABLES};
 use walker3d::{ParamError, Params, Placement, Range, Tolerances, Walker, WalkerError};
 
+/// A parameter's field in [`Params`].
+type Field = fn(&mut Params) -> &mut f64;
+
 /// Every real parameter of the model: its name, range and field.
-fn model_parameters() -> Vec<(&'static str, Range, fn(&mut Params) -> &mut f64)> {
+fn model_parameters() -> Vec<(&'static str, Range, Field)> {
     VARIABLES
         .iter()
         .filter_map(|v| match v.access {
@@ -14,7 +17,7 @@ fn model_parameters() -> Vec<(&'static str, Range, fn(&mut Params) -> &mut f64)>
         .collect()
 }
 
-fn with(field: fn(&mut Params) -> &mut f64, value: f64) -> Params {
+fn with(field: Field, value: f64) -> Params {
     let mut p = Params::default();
     *field(&mut p) = value;
     p

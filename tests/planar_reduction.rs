@@ -621,19 +621,65 @@ struct Deviations {
     newton_residual: f64,
 }
 
+/// The largest deviation each quantity of [`Deviations`] may have (same units). Each
+/// is about 100 times the largest measured over the walks compared at that
+/// tolerance, or the spec's (or the test's) bound where that is tighter.
+#[derive(Clone, Copy, Debug)]
+struct Limits {
+    com: f64,
+    vel: f64,
+    grf_bw: f64,
+    foot_grf_bw: f64,
+    angle: f64,
+    length: f64,
+    energy: f64,
+    event_time: f64,
+    half_cycle: f64,
+}
+
+impl Limits {
+    /// At the walk's default tolerance (rtol 1e-10): the spec's 1e-8, tighter where
+    /// 100 times the measurement is (worst of the defaults, the conservative 2 Hz
+    /// walker, the other body and the point feet).
+    const SPEC: Limits = Limits {
+        com: 1e-8,         // measured 1.6e-10
+        vel: 1e-8,         // measured 1.1e-9
+        grf_bw: 1e-8,      // measured 4.1e-9
+        foot_grf_bw: 1e-8, // measured 4.1e-9
+        angle: 8e-9,       // measured 7.4e-11
+        length: 1e-8,      // measured 1.6e-10
+        energy: 3e-9,      // measured 2.7e-11
+        event_time: 9e-9,  // measured 8.6e-11
+        half_cycle: 5e-11, // measured 4.1e-13 (the orbit's half cycle, at rtol 1e-13)
+    };
+    /// At rtol 1e-13: the test's 1e-10, tighter where 100 times the measurement is
+    /// (worst of the defaults and the conservative 2 Hz walker).
+    const TIGHT: Limits = Limits {
+        com: 1e-10,         // measured 3.4e-12
+        vel: 1e-10,         // measured 5.4e-12
+        grf_bw: 1e-10,      // measured 1.7e-11
+        foot_grf_bw: 1e-10, // measured 1.8e-11
+        angle: 1e-10,       // measured 3.2e-12
+        length: 8e-11,      // measured 7.8e-13
+        energy: 9e-12,      // measured 8.4e-14
+        event_time: 1e-10,  // measured 2.2e-12
+        half_cycle: 5e-11,  // measured 4.1e-13
+    };
+}
+
 /// Fixed RK4 step of the independent model, s (results change by < 1e-11 when halved).
 const RK4_STEP: f64 = 1e-5;
 
 /// Runs the open-loop walker (feedback off, so the control stays the orbit's) and the
 /// independent model from the orbit's apex with the orbit's control, for
-/// `half_cycles` half cycles, asserts that every sagittal result agrees to `limit`
-/// (m, m/s, body weights, rad, s) and that nothing lateral happens, and returns the
+/// `half_cycles` half cycles, asserts that every sagittal result agrees to within its
+/// `limits` (m, m/s, body weights, rad, s) and that nothing lateral happens, and returns the
 /// largest deviations and the independent model's samples.
 fn compare_with_independent_model(
     base: Params,
     half_cycles: usize,
     tolerances: Tolerances,
-    limit: f64,
+    limits: Limits,
 ) -> (Deviations, Vec<Sample>) {
     let p = Params {
         feedback: false,
@@ -658,7 +704,8 @@ fn compare_with_independent_model(
         ("apex leg length", gait.apex_length, start.q[1]),
         ("theta_dot0", gait.theta_dot0, start.q[2]),
     ] {
-        assert!((a - b).abs() < 1e-12, "{name}: crate {a}, independent {b}");
+        // measured 2.2e-16 (one ulp of θ̇0)
+        assert!((a - b).abs() < 2e-14, "{name}: crate {a}, independent {b}");
     }
     assert_eq!((gait.phi0, gait.phi_dot0, gait.step_width), (0.0, 0.0, 0.0));
 
@@ -666,8 +713,9 @@ fn compare_with_independent_model(
     let duration = (half_cycles as f64 + 0.15) / p.f_step;
     let (mine, my_events, my_apexes) = model.simulate(start, duration, dt, RK4_STEP);
     dev.newton_residual = mine.iter().map(|s| s.newton_residual).fold(0.0, f64::max);
+    // measured 5.8e-16
     assert!(
-        dev.newton_residual < 1e-9,
+        dev.newton_residual < 6e-14,
         "independent model: Newton residual {} BW",
         dev.newton_residual
     );
@@ -694,7 +742,7 @@ fn compare_with_independent_model(
         ("foot step", a1.foot_x - (-orbit.apex.d.x), hc.foot_step.x),
     ] {
         assert!(
-            (a - b).abs() < limit,
+            (a - b).abs() < limits.half_cycle,
             "half cycle {name}: independent {a}, crate {b}"
         );
         dev.half_cycle = dev.half_cycle.max((a - b).abs());
@@ -722,7 +770,7 @@ fn compare_with_independent_model(
     assert_eq!(apexes, half_cycles);
     for (&(ta, ev), &(tb, _)) in my_events.iter().zip(&theirs) {
         assert!(
-            (ta - tb).abs() < limit,
+            (ta - tb).abs() < limits.event_time,
             "{ev:?}: independent t = {ta}, crate t = {tb}"
         );
         dev.event_time = dev.event_time.max((ta - tb).abs());
@@ -737,14 +785,20 @@ fn compare_with_independent_model(
     assert_eq!(outputs.len(), mine.len());
     let weight = p.m * p.g;
     for (o, s) in outputs.iter().zip(&mine) {
-        assert!((o.time - s.t).abs() < 1e-12, "sample times {} vs {}", o.time, s.t);
+        // measured 0: both are n dt; a few ulps leave room for another rounding
+        assert!(
+            (o.time - s.t).abs() <= 4.0 * f64::EPSILON * s.t,
+            "sample times {} vs {}",
+            o.time,
+            s.t
+        );
         assert_no_lateral(o, 0.0);
         // A sample within a hair of an event may fall on either side of it.
         if event_times.iter().any(|&te| (te - s.t).abs() < 1e-7) {
             continue;
         }
         dev.samples += 1;
-        let check = |what: &str, a: f64, b: f64, max: &mut f64| {
+        let check = |what: &str, a: f64, b: f64, limit: f64, max: &mut f64| {
             assert!(
                 (a - b).abs() <= limit,
                 "{what} at t = {:.4} s: crate {a:.12e}, independent {b:.12e}",
@@ -752,16 +806,29 @@ fn compare_with_independent_model(
             );
             *max = max.max((a - b).abs());
         };
-        check("com x", o.com.x, s.com[0], &mut dev.com);
-        check("com z", o.com.z, s.com[1], &mut dev.com);
-        check("com vx", o.com_velocity.x, s.vel[0], &mut dev.vel);
-        check("com vz", o.com_velocity.z, s.vel[1], &mut dev.vel);
-        check("Fx/BW", o.grf.x / weight, s.grf[0] / weight, &mut dev.grf_bw);
-        check("Fz/BW", o.grf.z / weight, s.grf[1] / weight, &mut dev.grf_bw);
+        check("com x", o.com.x, s.com[0], limits.com, &mut dev.com);
+        check("com z", o.com.z, s.com[1], limits.com, &mut dev.com);
+        check("com vx", o.com_velocity.x, s.vel[0], limits.vel, &mut dev.vel);
+        check("com vz", o.com_velocity.z, s.vel[1], limits.vel, &mut dev.vel);
+        check(
+            "Fx/BW",
+            o.grf.x / weight,
+            s.grf[0] / weight,
+            limits.grf_bw,
+            &mut dev.grf_bw,
+        );
+        check(
+            "Fz/BW",
+            o.grf.z / weight,
+            s.grf[1] / weight,
+            limits.grf_bw,
+            &mut dev.grf_bw,
+        );
         check(
             "energy/(m g l0)",
             o.energy / (weight * p.l0),
             s.energy / (weight * p.l0),
+            limits.energy,
             &mut dev.energy,
         );
         for (leg, f) in [(LEFT, &o.left), (RIGHT, &o.right)] {
@@ -772,16 +839,24 @@ fn compare_with_independent_model(
                     "foot Fx/BW",
                     f.grf.x / weight,
                     foot.grf[0] / weight,
+                    limits.foot_grf_bw,
                     &mut dev.foot_grf_bw,
                 );
                 check(
                     "foot Fz/BW",
                     f.grf.z / weight,
                     foot.grf[1] / weight,
+                    limits.foot_grf_bw,
                     &mut dev.foot_grf_bw,
                 );
-                check("foot theta", f.theta(), foot.theta, &mut dev.angle);
-                check("foot length", f.length, foot.length, &mut dev.length);
+                check("foot theta", f.theta(), foot.theta, limits.angle, &mut dev.angle);
+                check(
+                    "foot length",
+                    f.length,
+                    foot.length,
+                    limits.length,
+                    &mut dev.length,
+                );
             } else {
                 assert_eq!((f.grf.x, f.grf.z), (0.0, 0.0));
             }
@@ -845,7 +920,7 @@ fn planar_start_gives_exactly_zero_lateral_force_and_motion_for_20_steps() {
 #[test]
 fn planar_walk_matches_independent_lagrangian_model() {
     // Defaults: ζ = 0.04 with push-off, 1.8 Hz, open loop on the orbit's control.
-    compare_with_independent_model(Params::default(), 3, Tolerances::default(), 1e-8);
+    compare_with_independent_model(Params::default(), 3, Tolerances::default(), Limits::SPEC);
 }
 
 #[test]
@@ -856,14 +931,15 @@ fn conservative_planar_walk_at_2hz_matches_independent_lagrangian_model_and_cons
         push_off: false,
         ..Params::default()
     };
-    let (_, mine) = compare_with_independent_model(base, 3, Tolerances::default(), 1e-8);
+    let (_, mine) = compare_with_independent_model(base, 3, Tolerances::default(), Limits::SPEC);
     // Self-check of the independent model: with ζ = 0 and no push-off its energy
     // (kinetic, potential and the springs of the legs in contact) is conserved
     // through touchdowns and liftoffs.
     let e0 = mine[0].energy;
     let drift = mine.iter().map(|s| (s.energy - e0).abs()).fold(0.0, f64::max) / e0;
     println!("independent model: energy drift {drift:.2e} relative");
-    assert!(drift < 1e-12, "independent model's energy drifts by {drift:e}");
+    // measured 4.3e-15
+    assert!(drift < 5e-13, "independent model's energy drifts by {drift:e}");
 }
 
 #[test]
@@ -878,7 +954,7 @@ fn planar_walk_with_other_body_leg_and_foot_parameters_matches_independent_model
         f_step: 1.9,
         ..Params::default()
     };
-    compare_with_independent_model(other, 3, Tolerances::default(), 1e-8);
+    compare_with_independent_model(other, 3, Tolerances::default(), Limits::SPEC);
     // The limiting case of point feet (R = 0).
     compare_with_independent_model(
         Params {
@@ -887,7 +963,7 @@ fn planar_walk_with_other_body_leg_and_foot_parameters_matches_independent_model
         },
         3,
         Tolerances::default(),
-        1e-8,
+        Limits::SPEC,
     );
 }
 
@@ -901,12 +977,12 @@ fn planar_agreement_is_limited_by_the_crates_integration_tolerance() {
         atol: 1e-14,
         ..Tolerances::default()
     };
-    compare_with_independent_model(Params::default(), 3, tight, 1e-10);
+    compare_with_independent_model(Params::default(), 3, tight, Limits::TIGHT);
     let conservative = Params {
         f_step: 2.0,
         zeta: 0.0,
         push_off: false,
         ..Params::default()
     };
-    compare_with_independent_model(conservative, 3, tight, 1e-10);
+    compare_with_independent_model(conservative, 3, tight, Limits::TIGHT);
 }
