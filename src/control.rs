@@ -240,8 +240,8 @@ mod tests {
     use nalgebra::{DMatrix, Rotation3};
 
     use super::*;
-    use crate::params::{Params, Tolerances};
     use crate::gait_solve::Gait;
+    use crate::params::{Params, Tolerances};
 
     /// The positive root of the scalar DARE p = q + a²p − a²b²p²/(r + b²p), i.e. of
     /// b²p² + (r(1 − a²) − q b²) p − q r = 0, and the gain k = b p a / (r + b² p).

@@ -310,7 +310,9 @@ impl Walker {
             .in_walker(Vector2::new(input.velocity.x, input.velocity.y));
         Deck {
             z_ref: input.displacement.z,
-            shift_ref: self.frame.in_walker(Vector2::new(input.displacement.x, input.displacement.y)),
+            shift_ref: self
+                .frame
+                .in_walker(Vector2::new(input.displacement.x, input.displacement.y)),
             t_ref: t,
             velocity: Vector3::new(v.x, v.y, input.velocity.z),
         }
@@ -427,8 +429,12 @@ impl Walker {
             samples.idle_until(t_start);
             // Step onto the deck where it is now and move with it: the walker starts
             // on its gait relative to the deck, at (x0, y0) of the deck's material.
-            let shift = self.frame.in_walker(Vector2::new(input.displacement.x, input.displacement.y));
-            let velocity = self.frame.in_walker(Vector2::new(input.velocity.x, input.velocity.y));
+            let shift = self
+                .frame
+                .in_walker(Vector2::new(input.displacement.x, input.displacement.y));
+            let velocity = self
+                .frame
+                .in_walker(Vector2::new(input.velocity.x, input.velocity.y));
             let y = &mut self.state.core.y;
             y[ix::R] += shift.x;
             y[ix::R + 1] += shift.y;

@@ -192,7 +192,7 @@ impl Fmi2 {
     /// Instantiated, `k` set unless `None`, initialized at t = 0.
     fn new(k: Option<f64>) -> Self {
         let name = CString::new("walker").expect("no NUL");
-        let guid = CString::new(token(&table())).expect("no NUL");
+        let guid = CString::new(token(table())).expect("no NUL");
         let callbacks = Fmi2CallbackFunctions::silent();
         // SAFETY: valid strings and callbacks; the component is used only while alive.
         unsafe {
@@ -299,7 +299,7 @@ struct Fmi3 {
 impl Fmi3 {
     fn settled() -> Self {
         let name = CString::new("walker").expect("no NUL");
-        let token = CString::new(token(&table())).expect("no NUL");
+        let token = CString::new(token(table())).expect("no NUL");
         // SAFETY: valid strings; no callbacks; the instance is used only while alive.
         let mut f = unsafe {
             let c = fmi3InstantiateCoSimulation(

@@ -31,8 +31,8 @@ type GetReal = unsafe extern "C" fn(*mut c_void, *const u32, usize, *mut f64) ->
 
 /// What a structural host reads after each step: the forces and contact points.
 const HOST_READS: [&str; 13] = [
-    "Fx", "Fy", "Fz", "Fx_left", "Fy_left", "Fz_left", "Fx_right", "Fy_right", "Fz_right", "px_left", "py_left",
-    "px_right", "py_right",
+    "Fx", "Fy", "Fz", "Fx_left", "Fy_left", "Fz_left", "Fx_right", "Fy_right", "Fz_right", "px_left",
+    "py_left", "px_right", "py_right",
 ];
 
 /// One FMU's binary, loaded, and an instance of it walking.
@@ -78,7 +78,10 @@ fn thread_cpu_ns() -> u64 {
     extern "C" {
         fn clock_gettime(clock: i32, ts: *mut Timespec) -> i32;
     }
-    let mut ts = Timespec { tv_sec: 0, tv_nsec: 0 };
+    let mut ts = Timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
     unsafe { clock_gettime(3, &mut ts) };
     ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
 }
@@ -125,7 +128,8 @@ impl Build {
             assert_eq!(status, 0, "{} stepped at {} s", self.name, self.time);
             self.time += 1e-3;
             if let Some(vr) = reads {
-                let status = unsafe { (self.get_real)(self.instance, vr.as_ptr(), vr.len(), values.as_mut_ptr()) };
+                let status =
+                    unsafe { (self.get_real)(self.instance, vr.as_ptr(), vr.len(), values.as_mut_ptr()) };
                 assert_eq!(status, 0, "{} read its outputs", self.name);
                 std::hint::black_box(&values);
             }
@@ -179,7 +183,11 @@ fn main() {
         v[v.len() / 2]
     };
     let medians: Vec<f64> = per_step.iter_mut().map(median).collect();
-    let what = if read { " + fmi2GetReal of the host's 13 outputs" } else { "" };
+    let what = if read {
+        " + fmi2GetReal of the host's 13 outputs"
+    } else {
+        ""
+    };
     println!("fmi2DoStep{what}, 1 ms steps, median CPU time per step over {rounds} rounds of {PER_ROUND}:");
     for (b, m) in builds.iter().zip(&medians) {
         println!("  {:.3} µs  ratio {:.3}  {}", m / 1e3, m / medians[0], b.name);

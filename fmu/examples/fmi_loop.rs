@@ -31,7 +31,7 @@ unsafe fn fmi2_life(i: usize, name: &CString, guid: &CString, fz: u32) -> f64 {
             assert_eq!(fmi2DoStep(c, t, 1e-3, 1), FMI2_OK);
             t += 1e-3;
         }
-        if i % 10 == 0 {
+        if i.is_multiple_of(10) {
             let mut state: Fmi2FmuState = std::ptr::null_mut();
             assert_eq!(fmi2GetFMUstate(c, &mut state), FMI2_OK);
             let mut size = 0;
@@ -105,7 +105,7 @@ fn main() {
         .nth(1)
         .map_or(100, |a| a.parse().expect("a count"));
     let name = CString::new("loop").expect("no NUL");
-    let guid = CString::new(token(&table())).expect("no NUL");
+    let guid = CString::new(token(table())).expect("no NUL");
     let fz = value_reference("Fz").expect("Fz");
     let mut first = None;
     for i in 0..count {

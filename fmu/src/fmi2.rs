@@ -153,7 +153,7 @@ pub(crate) unsafe fn c_str(s: *const c_char) -> Option<String> {
 
 /// Checks the GUID / instantiation token against this binary's variable table.
 pub(crate) fn check_token(what: &str, given: Option<String>) -> Result<(), String> {
-    let expected = token(&table());
+    let expected = token(table());
     if given.as_deref() == Some(expected.as_str()) {
         Ok(())
     } else {

@@ -44,7 +44,7 @@ fn vr(name: &str) -> u32 {
 
 fn instantiate(callbacks: &Fmi2CallbackFunctions) -> Fmi2Component {
     let name = CString::new("walker").unwrap();
-    let guid = CString::new(token(&table())).unwrap();
+    let guid = CString::new(token(table())).unwrap();
     let c = unsafe { fmi2Instantiate(name.as_ptr(), 1, guid.as_ptr(), std::ptr::null(), callbacks, 0, 0) };
     assert!(!c.is_null());
     c
@@ -154,7 +154,7 @@ fn fmi2_instantiate_refuses_a_stale_guid_and_model_exchange() {
     let cb = Fmi2CallbackFunctions::silent();
     let name = CString::new("w").unwrap();
     let stale = CString::new("{00000000-0000-0000-0000-000000000000}").unwrap();
-    let guid = CString::new(token(&table())).unwrap();
+    let guid = CString::new(token(table())).unwrap();
     unsafe {
         assert!(fmi2Instantiate(name.as_ptr(), 1, stale.as_ptr(), std::ptr::null(), &cb, 0, 0).is_null());
         assert!(fmi2Instantiate(name.as_ptr(), 0, guid.as_ptr(), std::ptr::null(), &cb, 0, 0).is_null());

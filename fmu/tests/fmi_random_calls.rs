@@ -42,7 +42,7 @@ impl Random {
         items[self.below(items.len())]
     }
     fn one_in(&mut self, n: u64) -> bool {
-        self.next() % n == 0
+        self.next().is_multiple_of(n)
     }
 }
 
@@ -207,7 +207,7 @@ impl Api for Fmi2 {
 
     unsafe fn instantiate(flaw: usize, logging_on: bool, _early_return: bool, _log: Option<&Log>) -> Handle {
         let callbacks = Fmi2CallbackFunctions::silent();
-        let guid = CString::new(token(&table())).unwrap();
+        let guid = CString::new(token(table())).unwrap();
         let (fmu_type, guid, functions) = match flaw {
             0 => (1, guid.as_ptr(), &raw const callbacks),
             1 => (1, c"{not-this-one}".as_ptr(), &raw const callbacks),
@@ -321,7 +321,7 @@ impl Api for Fmi3 {
     const SET_BOOLEAN: Setter<u8> = |c, vr, n, v, nv| unsafe { fmi3SetBoolean(c, vr, n, v, nv) };
 
     unsafe fn instantiate(flaw: usize, logging_on: bool, early_return: bool, log: Option<&Log>) -> Handle {
-        let right = CString::new(token(&table())).unwrap();
+        let right = CString::new(token(table())).unwrap();
         let (logger, environment) = match log {
             Some(log) => (
                 Some(count_message as Fmi3LogMessageCallback),

@@ -20,8 +20,8 @@ pub enum Version {
 impl Version {
     fn xml(self) -> String {
         match self {
-            Version::Fmi2 => model_description::fmi2::xml(&table()),
-            Version::Fmi3 => model_description::fmi3::xml(&table()),
+            Version::Fmi2 => model_description::fmi2::xml(table()),
+            Version::Fmi3 => model_description::fmi3::xml(table()),
         }
     }
 

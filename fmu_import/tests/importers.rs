@@ -460,7 +460,7 @@ fn layout() -> &'static Layout {
             integers: Vec::new(),
             booleans: Vec::new(),
         };
-        for v in table().into_iter().filter(|v| v.causality() == Causality::Output) {
+        for v in table().iter().filter(|v| v.causality() == Causality::Output) {
             let column = (l.names.len(), v.value_reference);
             match v.kind() {
                 Kind::Real => l.reals.push(column),

@@ -26,14 +26,14 @@ fn assert_element_order(xml: &str, version: &str) {
 #[test]
 fn fmi2_description_reads_back_as_the_table() {
     let t = table();
-    let xml = fmi2::xml(&t);
+    let xml = fmi2::xml(t);
     assert_element_order(&xml, "2.0");
     let md = fmi2::parse(&xml).expect("the FMI 2.0 description parses");
     assert_eq!(md.fmi_version, "2.0");
-    assert_eq!(md.guid, guid(&t));
+    assert_eq!(md.guid, guid(t));
     assert_eq!(md.co_simulation.model_identifier, MODEL_IDENTIFIER);
     assert!(md.co_simulation.can_get_and_set_fmu_state && md.co_simulation.can_serialize_fmu_state);
-    let listed = fmi2::listed(&t);
+    let listed = fmi2::listed(t);
     assert_eq!(md.model_variables.variables.len(), listed.len());
     assert!(listed.iter().all(|v| v.causality() != Causality::Independent));
     for (sv, v) in md.model_variables.variables.iter().zip(&listed) {
@@ -111,11 +111,11 @@ fn fmi2_description_reads_back_as_the_table() {
 #[test]
 fn fmi3_description_reads_back_as_the_table() {
     let t = table();
-    let xml = fmi3::xml(&t);
+    let xml = fmi3::xml(t);
     assert_element_order(&xml, "3.0");
     let md = fmi3::parse(&xml).expect("the FMI 3.0 description parses");
     assert_eq!(md.fmi_version, "3.0");
-    assert_eq!(md.instantiation_token, guid(&t));
+    assert_eq!(md.instantiation_token, guid(t));
     assert!(!md.co_simulation.has_event_mode);
     assert_eq!(md.model_variables.variables.len(), t.len());
     let independent: Vec<_> = md
@@ -193,7 +193,7 @@ fn fmi3_description_reads_back_as_the_table() {
 fn docs_variable_table_is_the_generated_one() {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/variables.md");
     let page = std::fs::read_to_string(path).expect("docs/variables.md exists");
-    let generated = model_description::markdown(&table());
+    let generated = model_description::markdown(table());
     assert!(
         page.contains(&generated),
         "docs/variables.md is stale: regenerate it from `cargo run -p model_description` (target/modelDescription/variables.md)"

@@ -16,13 +16,13 @@ fn main() -> std::io::Result<()> {
     let t = table();
     std::fs::write(
         out.join("fmi2/modelDescription.xml"),
-        model_description::fmi2::xml(&t),
+        model_description::fmi2::xml(t),
     )?;
     std::fs::write(
         out.join("fmi3/modelDescription.xml"),
-        model_description::fmi3::xml(&t),
+        model_description::fmi3::xml(t),
     )?;
-    std::fs::write(out.join("variables.md"), model_description::markdown(&t))?;
+    std::fs::write(out.join("variables.md"), model_description::markdown(t))?;
     println!("wrote {}", out.display());
     Ok(())
 }
