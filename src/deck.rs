@@ -80,3 +80,26 @@ impl DeckInput {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_quick_check_of_an_input_agrees_with_the_table_s() {
+        let values = [0.0, 9.99, -10.0, 10.0, 10.01, -1e300, f64::NAN, f64::INFINITY];
+        for a in values {
+            for (i, axis) in (0..6).map(|i| (i, i % 3)) {
+                let mut deck = DeckInput::default();
+                if i < 3 {
+                    deck.displacement[axis] = a;
+                } else {
+                    deck.velocity[axis] = a;
+                }
+                let table = crate::variables::check_deck(&deck);
+                assert_eq!(deck.validate().is_ok(), table.is_ok(), "component {i} = {a}");
+                assert_eq!(deck.validate(), table);
+            }
+        }
+    }
+}

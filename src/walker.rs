@@ -427,25 +427,7 @@ impl Walker {
         }
         if !self.state.on_structure {
             samples.idle_until(t_start);
-            // Step onto the deck where it is now and move with it: the walker starts
-            // on its gait relative to the deck, at (x0, y0) of the deck's material.
-            let shift = self
-                .frame
-                .in_walker(Vector2::new(input.displacement.x, input.displacement.y));
-            let velocity = self
-                .frame
-                .in_walker(Vector2::new(input.velocity.x, input.velocity.y));
-            let y = &mut self.state.core.y;
-            y[ix::R] += shift.x;
-            y[ix::R + 1] += shift.y;
-            y[ix::R + 2] += input.displacement.z;
-            y[ix::V] += velocity.x;
-            y[ix::V + 1] += velocity.y;
-            y[ix::V + 2] += input.velocity.z;
-            for leg in Leg::BOTH {
-                let moved = foot(y, leg) + shift;
-                dynamics::set_foot(y, leg, moved);
-            }
+            self.step_on(input);
             self.state.on_structure = true;
             self.state.deck = *input;
             self.state.held_since = self.state.time;
@@ -483,6 +465,34 @@ impl Walker {
         self.state.core.t = t;
         self.state.deck = *input;
         Ok(stopped)
+    }
+
+    /// Steps onto the deck where it is now and moves with it: the walker starts on its
+    /// gait relative to the deck, at (x0, y0) of the deck's material. The energy the
+    /// deck gives it so is work of the deck.
+    fn step_on(&mut self, input: &DeckInput) {
+        let shift = self
+            .frame
+            .in_walker(Vector2::new(input.displacement.x, input.displacement.y));
+        let velocity = self
+            .frame
+            .in_walker(Vector2::new(input.velocity.x, input.velocity.y));
+        let deck = self.walker_deck(input, self.state.time);
+        let core = &mut self.state.core;
+        let before = dynamics::mechanical_energy(&self.k, core.t, &core.y, &core.phase.support, &Deck::STILL);
+        let y = &mut core.y;
+        y[ix::R] += shift.x;
+        y[ix::R + 1] += shift.y;
+        y[ix::R + 2] += input.displacement.z;
+        y[ix::V] += velocity.x;
+        y[ix::V + 1] += velocity.y;
+        y[ix::V + 2] += input.velocity.z;
+        for leg in Leg::BOTH {
+            let moved = foot(y, leg) + shift;
+            dynamics::set_foot(y, leg, moved);
+        }
+        let after = dynamics::mechanical_energy(&self.k, core.t, &core.y, &core.phase.support, &deck);
+        core.y[ix::DECK_WORK] += after - before;
     }
 
     /// A deck displacement that differs from where the last step's hold left the deck
