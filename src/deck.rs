@@ -98,7 +98,7 @@ mod tests {
                 }
                 let table = crate::variables::check_deck(&deck);
                 assert_eq!(deck.validate().is_ok(), table.is_ok(), "component {i} = {a}");
-                assert_eq!(deck.validate(), table);
+                assert_eq!(format!("{:?}", deck.validate()), format!("{table:?}"));
             }
         }
     }
