@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
 # The performance comparison of docs/performance.md, in one run on this machine:
 #   1. a Python venv with numpy and scipy from PyPI (target/bench-venv, made once),
-#   2. the Rust benchmarks (`cargo bench --bench walk`: CPU time and wall time of
+#   2. the Rust benchmarks (`cargo bench -p walker3d --bench walk`: CPU time and wall time of
 #      one simulated second free-running and in 1 ms co-simulation steps, and of
 #      the initialisation),
 #   3. the scipy peer (benches/peer_scipy.py) on the same gait, at the Rust
 #      walker's own tolerances (rtol 1e-10, atol 1e-12) and at rtol 1e-9,
-#   4. the FMUs: `cargo bench --bench fmi` (one 1 ms step through the FMI 2.0 and
+#   4. the FMUs: `cargo bench -p walker3d_fmu --bench fmi` (one 1 ms step through the FMI 2.0 and
 #      3.0 C APIs called in-process, alone and with the outputs read, the crowd of
 #      1000 instances, the native walker in the same run; and the memory of an
 #      instance), then the FMUs built (fmu_build) and driven by fmpy 0.3.32 from the
@@ -50,12 +50,12 @@ fi
 LOAD_START=$(cut -d' ' -f1-3 /proc/loadavg)
 
 echo "== the gait for the peer (examples/orbit_json.rs)"
-cargo run --quiet --release --example orbit_json > "$OUT/orbit.json"
+cargo run --quiet --release -p walker3d --example orbit_json > "$OUT/orbit.json"
 
-echo "== cargo bench --bench walk"
+echo "== cargo bench -p walker3d --bench walk"
 # Stale estimates must not pass for this run's.
 rm -rf "$CRITERION_DIR/cpu" "$CRITERION_DIR/wall"
-cargo bench --bench walk -- "${CRITERION_ARGS[@]}" 2>&1 | tee "$OUT/criterion.log"
+cargo bench -p walker3d --bench walk -- "${CRITERION_ARGS[@]}" 2>&1 | tee "$OUT/criterion.log"
 
 echo "== scipy peer"
 for rtol in 1e-10 1e-9; do
@@ -64,9 +64,9 @@ for rtol in 1e-10 1e-9; do
         --repeat "$REPEAT" --out "$OUT/peer_rtol$rtol.json" | tee "$OUT/peer_rtol$rtol.log"
 done
 
-echo "== cargo bench --bench fmi"
+echo "== cargo bench -p walker3d_fmu --bench fmi"
 rm -f "$OUT/fmi_memory.json" "$OUT/fmpy.json"
-WALKER3D_BENCH_OUT="$OUT" cargo bench --bench fmi -- "${CRITERION_ARGS[@]}" 2>&1 | tee "$OUT/criterion_fmi.log"
+WALKER3D_BENCH_OUT="$OUT" cargo bench -p walker3d_fmu --bench fmi -- "${CRITERION_ARGS[@]}" 2>&1 | tee "$OUT/criterion_fmi.log"
 
 echo "== the FMUs through fmpy"
 cargo run --release -q -p fmu_build

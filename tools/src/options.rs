@@ -147,7 +147,10 @@ mod tests {
         for v in VARIABLES.iter().filter(|v| settable(v)) {
             let text = match v.kind() {
                 Kind::Boolean => format!("{}=false", v.name),
-                _ => format!("{}={}", v.name, v.range.unwrap().min),
+                _ => {
+                    let r = v.range.unwrap();
+                    format!("{}={}", v.name, r.min + 0.25 * (r.max - r.min))
+                }
             };
             let s = parse_setting(&text).unwrap();
             let mut model = Model::default();
