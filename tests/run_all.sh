@@ -42,11 +42,11 @@ size=$(stat -c %s "$TARGET/shipped/libwalker3d_fmu.so")
 echo "the shipped library: $size bytes; the FMUs: $(stat -c %s "$TARGET"/fmu/walker3d-fmi2.fmu "$TARGET"/fmu/walker3d-fmi3.fmu | tr '\n' ' ')bytes"
 test "$size" -lt 1000000
 # Through the FMU and the fmi importer, the walk is the native walker's to the bit.
-cargo run --release -q --bin walker3d -- walk --duration 3 --out "$TARGET/walk-ci-native" >/dev/null
+cargo run --release -q -p walker3d_tools -- walk --duration 3 --out "$TARGET/walk-ci-native" >/dev/null
 cmp "$TARGET/walk-ci/forces.csv" "$TARGET/walk-ci-native/forces.csv"
 # Parameters set by their FMU names reach the walk.
 bash walk.sh --duration 1 --set k=22000 --set f_step=2 --out "$TARGET/walk-ci-set" >/dev/null
-cargo run --release -q --bin walker3d -- walk --duration 1 --set k=22000 --set f_step=2 --out "$TARGET/walk-ci-set-native" >/dev/null
+cargo run --release -q -p walker3d_tools -- walk --duration 1 --set k=22000 --set f_step=2 --out "$TARGET/walk-ci-set-native" >/dev/null
 cmp "$TARGET/walk-ci-set/forces.csv" "$TARGET/walk-ci-set-native/forces.csv"
 VENV="$TARGET/venv"
 if ! "$VENV/bin/python" -c "import fmpy, pytest" 2>/dev/null; then
