@@ -188,3 +188,27 @@ fn bad_time_steps_and_deck_inputs_are_refused_and_leave_the_walker_as_it_was() {
     }
     assert_eq!(walker.save(), before);
 }
+
+#[test]
+fn a_gait_solved_for_other_parameters_is_refused() {
+    use std::sync::Arc;
+    let gait = Arc::new(walker3d::Gait::solve(&Params::default(), &Tolerances::default()).unwrap());
+    let stiffer = Params {
+        k: 22_000.0,
+        ..Params::default()
+    };
+    match Walker::from_gait(stiffer, Placement::default(), Tolerances::default(), gait.clone()) {
+        Err(WalkerError::Input(message)) => assert!(message.contains("other parameters"), "{message}"),
+        other => panic!(
+            "a gait of k = 20000 N/m accepted for k = 22000 N/m: {:?}",
+            other.map(|_| ())
+        ),
+    }
+    let own = Walker::from_gait(
+        Params::default(),
+        Placement::default(),
+        Tolerances::default(),
+        gait,
+    );
+    assert!(own.is_ok(), "its own parameters' gait is taken");
+}

@@ -498,18 +498,32 @@ mod tests {
     }
 
     #[test]
-    fn every_table_variable_can_be_read_in_its_type() {
+    fn every_table_variable_reads_in_its_type_as_the_native_walker_has_it() {
         let mut i = stepping();
-        i.do_step(0.0, 0.3).unwrap();
+        // Past the first apex (a step takes 1 / f_step = 0.56 s).
+        i.do_step(0.0, 0.6).unwrap();
+        let mut native = Walker::new(Params::default()).unwrap();
+        let o = native.advance(0.6, &DeckInput::default()).unwrap();
         for v in walker3d::variables::VARIABLES {
-            match v.kind() {
-                Kind::Real => assert!(i.get_real(v.value_reference).unwrap().is_finite(), "{}", v.name),
-                Kind::Boolean => {
-                    i.get_boolean(v.value_reference).unwrap();
-                }
-                Kind::Integer => assert!(i.get_integer(v.value_reference).unwrap() >= 0),
-            }
+            let r = v.value_reference;
+            let read = match v.kind() {
+                Kind::Real => i.get_real(r).unwrap(),
+                Kind::Boolean => f64::from(u8::from(i.get_boolean(r).unwrap())),
+                Kind::Integer => i.get_integer(r).unwrap() as f64,
+            };
+            let expected = match (v.output_value(&o), v.start()) {
+                (Some(x), _) => x,
+                (None, Some(walker3d::variables::Start::Real(x))) => x,
+                (None, Some(walker3d::variables::Start::Boolean(b))) => f64::from(u8::from(b)),
+                other => panic!("{}: {other:?}", v.name),
+            };
+            assert_eq!(read, expected, "{}", v.name);
         }
+        assert_eq!(
+            i.get_integer(walker3d::variables::value_reference("step_count").unwrap())
+                .unwrap(),
+            1
+        );
     }
 
     #[test]

@@ -123,8 +123,8 @@ def test_fmpy_equals_the_rust_importers(version):
 
 def test_simulate_fmu_agrees_with_the_native_walker(version):
     out = os.path.join(TARGET, "pytest-walk")
-    walk = os.path.join(TARGET, "release", "walk")
-    subprocess.run([walk, "--duration", "2", "--dt", "0.001", "--out", out], check=True, capture_output=True)
+    walker3d = os.path.join(TARGET, "release", "walker3d")
+    subprocess.run([walker3d, "walk", "--duration", "2", "--dt", "0.001", "--out", out], check=True, capture_output=True)
     native = read_csv(os.path.join(out, "forces.csv"))
     result = simulate(version, output=["Fz", "Fy_left", "px_right", "com_x"])
     assert len(result) == len(native["time"])
