@@ -129,4 +129,83 @@ mod tests {
         let back = InstanceState::from_bytes(&state.to_bytes()).unwrap();
         assert_eq!(format!("{back:?}"), format!("{state:?}"));
     }
+
+    /// States with a good checksum that no instance can reach: refused, so that a
+    /// restored instance never steps into NaN, from a missing walker, or from a clock
+    /// far from its own (which would integrate for ever).
+    #[test]
+    fn states_no_instance_reaches_are_refused() {
+        let good = walked();
+        let refused = |state: InstanceState, what: &str| {
+            let e = InstanceState::from_bytes(&state.to_bytes())
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains(what), "{e}");
+        };
+        refused(
+            InstanceState {
+                walker: None,
+                ..good.clone()
+            },
+            "without a walker",
+        );
+        let mut nan = good.clone();
+        nan.walker.as_mut().unwrap().time = f64::NAN;
+        refused(nan, "not finite");
+        let mut far = good.clone();
+        let w = far.walker.as_mut().unwrap();
+        w.time = 1e4;
+        w.core.t = 1e4;
+        refused(far, "clock");
+        let mut split = good.clone();
+        split.walker.as_mut().unwrap().core.t += 1.0;
+        refused(split, "integrator's clock");
+        let mut stiff = good.clone();
+        stiff.params.k = -1.0;
+        refused(stiff, "k");
+        assert!(InstanceState::from_bytes(&good.to_bytes()).is_ok());
+    }
+
+    #[test]
+    fn serialized_instance_states_restore_and_continue_identically() {
+        let mut i = Instance::new();
+        i.set_real(2, 21_000.0).unwrap();
+        i.set_real(25, 0.002).unwrap();
+        i.enter_initialization(0.5).unwrap();
+        i.exit_initialization().unwrap();
+        let mut t = 0.5;
+        for _ in 0..300 {
+            i.do_step(t, 1e-3).unwrap();
+            t += 1e-3;
+        }
+        let bytes = i.state().to_bytes();
+        let fz = 32;
+        let run = |i: &mut Instance| {
+            let mut t = i.time();
+            (0..500)
+                .map(|_| {
+                    i.do_step(t, 1e-3).unwrap();
+                    t += 1e-3;
+                    i.get_real(fz).unwrap()
+                })
+                .collect::<Vec<_>>()
+        };
+        let first = run(&mut i);
+        let mut other = Instance::new();
+        other
+            .set_state(&InstanceState::from_bytes(&bytes).unwrap())
+            .unwrap();
+        assert_eq!(
+            other.get_real(2).unwrap(),
+            21_000.0,
+            "parameters travel with the state"
+        );
+        assert_eq!(first, run(&mut other));
+        for n in [0, 10, bytes.len() - 1] {
+            assert!(
+                InstanceState::from_bytes(&bytes[..n]).is_err(),
+                "truncated to {n}"
+            );
+        }
+    }
 }
