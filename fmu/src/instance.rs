@@ -658,37 +658,3 @@ mod tests {
         assert_eq!(first, run(&mut other));
     }
 }
-
-impl InstanceState {
-    /// What every state this FMU writes satisfies: finite values, parameters in their
-    /// ranges, a walker in the modes that step, and the walker's clock where the
-    /// instance's is (a state that broke these would step into NaN or for ever).
-    pub(crate) fn checked(self) -> Result<Self, String> {
-        // Each parameter as setting it checks it (a set whose gait cannot be solved is
-        // a state an instance in initialization mode can have), and each input.
-        let ranges = variables::check_model(&self.params)
-            .and(variables::check_placement(&self.placement))
-            .and(variables::check_deck(&self.inputs));
-        ranges.map_err(|e| FmiError::from(e).to_string())?;
-        if !(self.time.is_finite() && self.start_time.is_finite()) {
-            return Err("a time is not finite".into());
-        }
-        match (&self.walker, self.mode) {
-            (None, Mode::Stepping | Mode::Failed) => {
-                return Err(format!("mode {:?} without a walker", self.mode))
-            }
-            (Some(w), _) => {
-                w.check().map_err(|e| e.to_string())?;
-                let clock = self.time - self.start_time;
-                if (w.time - clock).abs() > 1e-9 * self.time.abs().max(1.0) {
-                    return Err(format!(
-                        "the walker's clock {} s is not the instance's {clock} s",
-                        w.time
-                    ));
-                }
-            }
-            (None, _) => {}
-        }
-        Ok(self)
-    }
-}
