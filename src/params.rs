@@ -122,12 +122,24 @@ impl fmt::Display for Range {
     }
 }
 
+/// A value as a message shows it: plainly, or in exponent form when it is very large
+/// or very small (1e300, not its 301 digits).
+pub fn shown(x: f64) -> String {
+    if x != 0.0 && !(1e-4..1e7).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
 impl fmt::Display for ParamError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(
             f,
             "parameter {} = {} is outside its allowed range {}",
-            self.name, self.value, self.range
+            self.name,
+            shown(self.value),
+            self.range
         )
     }
 }
@@ -202,5 +214,20 @@ impl Default for Tolerances {
             orbit_rtol: 1e-13,
             orbit_tol: 1e-11,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn messages_show_huge_and_tiny_values_in_exponent_form() {
+        assert_eq!(shown(1e300), "1e300");
+        assert_eq!(shown(-2.5e-9), "-2.5e-9");
+        assert_eq!(shown(22000.0), "22000");
+        assert_eq!(shown(-1.0), "-1");
+        assert_eq!(shown(f64::NAN), "NaN");
+        assert_eq!(shown(0.0), "0");
     }
 }

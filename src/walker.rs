@@ -363,7 +363,9 @@ impl Walker {
         deck.validate().map_err(|e| {
             WalkerError::Input(format!(
                 "deck input {} = {} is outside its allowed range {}",
-                e.name, e.value, e.range
+                e.name,
+                crate::params::shown(e.value),
+                e.range
             ))
         })?;
         let saved = self.state;

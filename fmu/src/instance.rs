@@ -66,7 +66,8 @@ impl std::fmt::Display for FmiError {
             FmiError::OutOfRange { name, value, range } => {
                 write!(
                     f,
-                    "variable {name} = {value} is outside its allowed range {range}"
+                    "variable {name} = {} is outside its allowed range {range}",
+                    walker3d::params::shown(*value)
                 )
             }
             FmiError::Model(e) => write!(f, "{e}"),
