@@ -1,7 +1,9 @@
-//! Measured ground reaction forces for validation: a reader for the force-plate
-//! `.forces` text format of the BMClab/BMC repository (Marcos Duarte, Laboratory of
-//! Biomechanics and Motor Control, UFABC; CC-BY-4.0), and the assembly of the plates'
-//! forces into the two feet's series that [`crate::metrics`] analyses.
+//! Measured ground reaction forces for validation and calibration: a reader for the
+//! force-plate `.forces` text format of the BMClab/BMC repository (Marcos Duarte,
+//! Laboratory of Biomechanics and Motor Control, UFABC; CC-BY-4.0), the OpenSim
+//! storage files of Schreiber & Moissenet (2019) ([`mot`], [`schreiber`]), and the
+//! assembly of the plates' forces into the two feet's series that [`crate::metrics`]
+//! analyses. Every reader gives a [`ForceRecord`] in the project's axes.
 //!
 //! # The format
 //! A `[Force Data]` header of `key=value` lines (`NumberOfForcePlates`, `SampleRate`,
@@ -36,6 +38,9 @@
 //! (the medial direction of the right foot is to the left). In `walk1.forces` three of
 //! the four stances vote one way; the fourth (plate 4, cut off by the end of the
 //! record in push-off) has a small mean force of the wrong sign.
+
+pub mod mot;
+pub mod schreiber;
 
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -95,7 +100,7 @@ impl fmt::Display for MeasuredError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             MeasuredError::Io(p, e) => write!(f, "cannot read {}: {e}", p.display()),
-            MeasuredError::Format(s) => write!(f, "not a .forces record: {s}"),
+            MeasuredError::Format(s) => f.write_str(s),
             MeasuredError::Walk(s) => f.write_str(s),
             MeasuredError::Metrics(e) => write!(f, "{e}"),
         }
@@ -111,7 +116,7 @@ impl From<MetricsError> for MeasuredError {
 }
 
 fn format_err(s: impl Into<String>) -> MeasuredError {
-    MeasuredError::Format(s.into())
+    MeasuredError::Format(format!("not a .forces record: {}", s.into()))
 }
 
 impl ForceRecord {
