@@ -11,6 +11,7 @@ pub mod control;
 pub mod csv;
 pub mod deck;
 pub mod dynamics;
+pub mod fit;
 pub mod gait;
 pub mod gait_solve;
 pub mod integrate;

@@ -1,0 +1,190 @@
+//! How far a parameter set's forces are from a measured trial's: the fitness that the
+//! calibration minimises (issue 8; the source paper fits the vertical force with a
+//! genetic algorithm).
+//!
+//! The model walks its periodic gait (the balance feedback is silent on it, so it is
+//! switched off here: the gait alone is the model's prediction). Its left foot's stance
+//! is taken from touchdown to liftoff, sampled exactly at the measured record's rate
+//! from the touchdown instant; the right foot's is its mirror image (the periodic gait
+//! is mirror-symmetric: the lateral force changes sign). Each measured stance, from its
+//! first sample above the contact threshold, is compared with the model's stance of the
+//! same foot over the longer of the two, each taken as zero outside its stance, so a
+//! stance of the wrong length costs what it should. Forces are in body weights of the
+//! measured subject (m g). The root mean square error is reported per axis, over the
+//! whole stances and without the first 50 ms of each, where the heel-strike transient
+//! sits that a model without a foot mass cannot make.
+
+use crate::deck::DeckInput;
+use crate::measured::schreiber::Trial;
+use crate::metrics::Foot;
+use crate::params::Params;
+use crate::walker::{Walker, WalkerError};
+
+/// The heel-strike transient's length, s: left out of the second set of errors.
+pub const TRANSIENT: f64 = 0.05;
+
+/// One foot's stance: force [F_x, F_y, F_z] on the walker (N) every `dt` from touchdown.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Stance {
+    pub dt: f64,
+    pub force: Vec<[f64; 3]>,
+}
+
+impl Stance {
+    pub fn duration(&self) -> f64 {
+        self.force.len() as f64 * self.dt
+    }
+
+    /// The other foot's stance in a mirror-symmetric gait.
+    pub fn mirrored(&self) -> Stance {
+        Stance {
+            dt: self.dt,
+            force: self.force.iter().map(|f| [f[0], -f[1], f[2]]).collect(),
+        }
+    }
+}
+
+/// The model's left-foot stance on its periodic gait, sampled every `dt` from the
+/// touchdown instant until liftoff.
+pub fn model_stance(params: &Params, dt: f64) -> Result<Stance, WalkerError> {
+    let params = Params {
+        feedback: false,
+        ..*params
+    };
+    let mut walker = Walker::new(params)?;
+    let still = DeckInput::default();
+    // The walk starts at an apex on the right foot: the left touches down within the
+    // half cycle.
+    let limit = 2.0 / params.f_step;
+    while !walker.outputs().left.contact {
+        if walker.time() > limit {
+            return Err(WalkerError::Input("the left foot never touched down".into()));
+        }
+        walker.step_to_contact_change(limit, &still)?;
+    }
+    let mut force = Vec::with_capacity((1.0 / (params.f_step * dt)) as usize);
+    loop {
+        let o = walker.outputs();
+        if !o.left.contact {
+            break;
+        }
+        force.push([o.left.grf.x, o.left.grf.y, o.left.grf.z]);
+        if walker.time() > 2.0 * limit {
+            return Err(WalkerError::Input("the left foot never lifted off".into()));
+        }
+        walker.step(dt, &still)?;
+    }
+    Ok(Stance { dt, force })
+}
+
+/// A measured trial's stance of each foot, in the project's axes (N), from its first
+/// sample above the contact threshold.
+pub fn measured_stances(trial: &Trial) -> Vec<(Foot, Stance)> {
+    let dt = 1.0 / trial.record.sample_rate;
+    trial
+        .stances
+        .iter()
+        .map(|s| {
+            let plate = trial
+                .record
+                .plate(s.plate)
+                .expect("a stance's plate is in its record");
+            let force = plate.force[s.first..=s.last].to_vec();
+            (s.foot, Stance { dt, force })
+        })
+        .collect()
+}
+
+/// Root mean square errors per axis (x fore-aft, y lateral, z vertical), in body
+/// weights.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Errors {
+    /// Over the whole stances.
+    pub whole: [f64; 3],
+    /// Without the first [`TRANSIENT`] of each stance.
+    pub after_transient: [f64; 3],
+}
+
+/// The errors of `model` (a left-foot stance) against `measured` stances, in body
+/// weights of `weight` (N).
+pub fn errors(model: &Stance, measured: &[(Foot, Stance)], weight: f64) -> Errors {
+    let mirrored = model.mirrored();
+    let mut sums = [[0.0; 3]; 2];
+    let mut counts = [0usize; 2];
+    for (foot, stance) in measured {
+        let model = match foot {
+            Foot::Left => model,
+            Foot::Right => &mirrored,
+        };
+        let skip = (TRANSIENT / stance.dt).round() as usize;
+        let n = stance.force.len().max(model.force.len());
+        for i in 0..n {
+            let m = stance.force.get(i).copied().unwrap_or_default();
+            let p = model.force.get(i).copied().unwrap_or_default();
+            for axis in 0..3 {
+                let e = (p[axis] - m[axis]) / weight;
+                sums[0][axis] += e * e;
+                if i >= skip {
+                    sums[1][axis] += e * e;
+                }
+            }
+            counts[0] += 1;
+            if i >= skip {
+                counts[1] += 1;
+            }
+        }
+    }
+    let rms = |k: usize| sums[k].map(|s| (s / counts[k].max(1) as f64).sqrt());
+    Errors {
+        whole: rms(0),
+        after_transient: rms(1),
+    }
+}
+
+/// The errors of the parameter set `params` on `trial` (its step frequency and body
+/// mass are the trial's, whatever `params` says).
+pub fn trial_errors(params: &Params, trial: &Trial) -> Result<Errors, WalkerError> {
+    let params = Params {
+        m: trial.subject.mass,
+        f_step: trial.step_frequency(),
+        ..*params
+    };
+    let model = model_stance(&params, 1.0 / trial.record.sample_rate)?;
+    Ok(errors(&model, &measured_stances(trial), params.weight()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::measured::schreiber::{dataset_path, read_trial};
+
+    #[test]
+    fn the_model_against_its_own_forces_has_no_error_and_a_changed_model_has_some() {
+        let p = Params::default();
+        let stance = model_stance(&p, 1e-3).unwrap();
+        // A stance of the default walker: about 0.69 s, two vertical peaks near 0.95 BW.
+        assert!((0.6..0.8).contains(&stance.duration()), "{}", stance.duration());
+        let measured = vec![(Foot::Left, stance.clone()), (Foot::Right, stance.mirrored())];
+        let own = errors(&stance, &measured, p.weight());
+        assert_eq!(own.whole, [0.0; 3]);
+        let stiffer = model_stance(&Params { k: 22_000.0, ..p }, 1e-3).unwrap();
+        let e = errors(&stiffer, &measured, p.weight());
+        assert!(e.whole[2] > 1e-3, "{e:?}");
+        // The lateral force of the right foot is the left's mirrored: fitting a right
+        // stance with an unmirrored model would show it.
+        let unmirrored = vec![(Foot::Right, stance.clone())];
+        assert!(errors(&stance, &unmirrored, p.weight()).whole[1] > 1e-3);
+    }
+
+    #[test]
+    fn the_model_is_within_tenths_of_a_body_weight_of_a_measured_trial() {
+        let trial = read_trial(&dataset_path(), "2014004_C4_02").unwrap();
+        let e = trial_errors(&Params::default(), &trial).unwrap();
+        // Unfitted, the default walker at the trial's mass and step frequency: a few
+        // hundredths to tenths of a body weight, vertical errors the largest.
+        for axis in 0..3 {
+            assert!(e.whole[axis] > 1e-3 && e.whole[axis] < 0.3, "{e:?}");
+        }
+        assert!(e.whole[2] > e.whole[1], "{e:?}");
+    }
+}
