@@ -2,6 +2,7 @@
 //! the options that name every variable as the FMU does, PNG plots and the gait
 //! summary. The physics is the `walker3d` crate's, through its public API.
 
+pub mod calibrate;
 pub mod options;
 pub mod plot;
 pub mod summary;

@@ -4,8 +4,13 @@
 
 use std::time::Instant;
 
+use std::path::PathBuf;
+
 use clap::{Parser, Subcommand};
-use walker3d::{csv, Outputs, Tolerances, Walker};
+use walker3d::fit::Target;
+use walker3d::measured::schreiber::{dataset_path, read_dataset, read_trial};
+use walker3d::{csv, Outputs, Params, Tolerances, Walker};
+use walker3d_tools::calibrate::{self, Fitness, Search};
 use walker3d_tools::options::{variables_help, RunOptions};
 use walker3d_tools::{plot, summary};
 
@@ -22,12 +27,119 @@ enum Command {
     /// Walk one pedestrian and write its forces (CSV and PNG) and a summary.
     #[command(after_long_help = variables_help())]
     Walk(RunOptions),
+    /// Identify a measured trial's parameters with the paper's genetic algorithm (every
+    /// trial of the dataset without --trial), writing the fits as JSON.
+    Fit(FitOptions),
+}
+
+#[derive(clap::Args, Debug)]
+struct FitOptions {
+    /// The dataset folder (Schreiber & Moissenet 2019, OpenSim conversion).
+    #[arg(long, default_value_os_t = dataset_path())]
+    data: PathBuf,
+    /// One trial of it, e.g. 2014004_C4_02 (all of them without).
+    #[arg(long)]
+    trial: Option<String>,
+    /// Fit the vertical force alone (the paper's), or all three axes with --weights.
+    #[arg(long, value_parser = ["vertical", "three-axis"], default_value = "vertical")]
+    fitness: String,
+    /// Weights of the fore-aft, lateral and vertical RMSE in the three-axis fitness.
+    #[arg(long, value_delimiter = ',', num_args = 3, default_values_t = [1.0, 1.0, 1.0])]
+    weights: Vec<f64>,
+    /// Population of the genetic algorithm.
+    #[arg(long, default_value_t = Search::default().population)]
+    population: usize,
+    /// Generations.
+    #[arg(long, default_value_t = Search::default().generations)]
+    generations: u64,
+    /// Mutation rate.
+    #[arg(long, default_value_t = Search::default().mutation)]
+    mutation: f64,
+    /// Seed of the random numbers (the same seed gives the same fit).
+    #[arg(long, default_value_t = Search::default().seed)]
+    seed: u64,
+    /// Folder for fits.json.
+    #[arg(long, default_value = "target/fit")]
+    out: PathBuf,
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     match Cli::parse().command {
         Command::Walk(run) => walk(&run),
+        Command::Fit(options) => fit(&options),
     }
+}
+
+fn fit(o: &FitOptions) -> Result<(), Box<dyn std::error::Error>> {
+    let trials = match &o.trial {
+        Some(name) => vec![read_trial(&o.data, name)?],
+        None => read_dataset(&o.data)?,
+    };
+    let search = Search {
+        population: o.population,
+        generations: o.generations,
+        mutation: o.mutation,
+        seed: o.seed,
+        fitness: match o.fitness.as_str() {
+            "vertical" => Fitness::Vertical,
+            _ => Fitness::ThreeAxis([o.weights[0], o.weights[1], o.weights[2]]),
+        },
+    };
+    let bar = indicatif::ProgressBar::new(trials.len() as u64 * o.generations);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} generations {msg}")
+            .expect("a valid template"),
+    );
+    let clock = Instant::now();
+    let mut fits = Vec::new();
+    for (i, trial) in trials.iter().enumerate() {
+        bar.set_message(trial.name.clone());
+        let target = Target::of_trial(trial);
+        let done = i as u64 * o.generations;
+        let fitted = calibrate::all_fitted();
+        fits.push(calibrate::fit(
+            &target,
+            &Params::default(),
+            &search,
+            &fitted,
+            |g| bar.set_position(done + g),
+        ));
+    }
+    bar.finish_and_clear();
+    let seconds = clock.elapsed().as_secs_f64();
+    println!(
+        "trial            k N/m   zeta  alpha0    l0     R   phi0   RMSE x / y / z BW      after 50 ms z"
+    );
+    for f in &fits {
+        let p = &f.params;
+        println!(
+            "{:<15} {:>6.0} {:>6.3} {:>7.3} {:>5.3} {:>5.3} {:>6.3}   {:.3} / {:.3} / {:.3}      {:.3}",
+            f.trial,
+            p.k,
+            p.zeta,
+            p.alpha0,
+            p.l0,
+            p.r_foot,
+            p.phi0,
+            f.rmse[0],
+            f.rmse[1],
+            f.rmse[2],
+            f.rmse_after_transient[2]
+        );
+    }
+    let evaluations: usize = fits.iter().map(|f| f.evaluations).sum();
+    println!(
+        "{} fits, {evaluations} candidate walks in {seconds:.1} s ({:.2} ms each, {} threads)",
+        fits.len(),
+        seconds * 1e3 / evaluations as f64,
+        rayon::current_num_threads()
+    );
+    std::fs::create_dir_all(&o.out)?;
+    let path = o.out.join("fits.json");
+    std::fs::write(&path, serde_json::to_string_pretty(&fits)?)?;
+    println!("wrote {}", path.display());
+    println!("Data: Schreiber & Moissenet (2019), Scientific Data 6: 111, doi:10.1038/s41597-019-0124-4, CC-BY-4.0.");
+    Ok(())
 }
 
 fn walk(run: &RunOptions) -> Result<(), Box<dyn std::error::Error>> {

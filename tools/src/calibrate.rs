@@ -1,0 +1,258 @@
+//! Identifies a trial's parameters (issue 8): the source paper's genetic algorithm
+//! (population 100, mutation rate 0.01, 50 generations, seeded) minimising the RMSE of
+//! the vertical force in body weights, or a three-axis RMSE with weights, over the
+//! fitness of `walker3d::fit`, with candidates evaluated in parallel (rayon).
+//!
+//! The genetic algorithm is `metaheuristics-nature`'s real-coded GA (RGA), a maintained
+//! crate whose seeded random numbers give the same result on one thread or many; the
+//! same crate's differential evolution is the alternative to compare with. The
+//! parameters fitted are named as the FMU's variables and set through the variable
+//! table; the body mass and the step frequency are the trial's.
+
+use metaheuristics_nature as mh;
+use serde::Serialize;
+use walker3d::fit::{Errors, Target};
+use walker3d::variables::{by_name, Access};
+use walker3d::Params;
+
+/// The parameters a fit moves, by FMU name, and their search bounds: wide around
+/// people's values (the paper's stiffness range is 17.5–22.5 kN/m at 80 kg; leg rest
+/// lengths of adults, feet of up to the leg's half).
+pub const FITTED: [(&str, [f64; 2]); 6] = [
+    ("k", [8_000.0, 60_000.0]),
+    ("zeta", [0.0, 0.3]),
+    ("alpha0", [0.2, 0.6]),
+    ("l0", [0.6, 1.2]),
+    ("R", [0.0, 0.45]),
+    ("phi0", [0.0, 1.5]),
+];
+
+/// A candidate the model cannot walk (no gait, or parameters out of range) scores this
+/// many body weights: worse than any walking candidate.
+const PENALTY: f64 = 10.0;
+
+/// What the fitness weighs.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub enum Fitness {
+    /// The vertical RMSE alone (the paper's).
+    Vertical,
+    /// sqrt((w_x e_x² + w_y e_y² + w_z e_z²) / (w_x + w_y + w_z)).
+    ThreeAxis([f64; 3]),
+}
+
+impl Fitness {
+    pub fn of(&self, e: &Errors) -> f64 {
+        match self {
+            Fitness::Vertical => e.whole[2],
+            Fitness::ThreeAxis(w) => {
+                let sum: f64 = (0..3).map(|a| w[a] * e.whole[a] * e.whole[a]).sum();
+                (sum / w.iter().sum::<f64>()).sqrt()
+            }
+        }
+    }
+}
+
+/// How a fit searches.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Search {
+    pub population: usize,
+    pub generations: u64,
+    pub mutation: f64,
+    pub seed: u64,
+    pub fitness: Fitness,
+}
+
+impl Default for Search {
+    /// The paper's genetic algorithm on the vertical force.
+    fn default() -> Self {
+        Self {
+            population: 100,
+            generations: 50,
+            mutation: 0.01,
+            seed: 1,
+            fitness: Fitness::Vertical,
+        }
+    }
+}
+
+/// A fitted trial.
+#[derive(Clone, Debug, Serialize)]
+pub struct Fit {
+    pub trial: String,
+    /// Every parameter of the model after the fit, by FMU name.
+    pub parameters: Vec<(String, f64)>,
+    /// The fitness reached, and the RMSE per axis (x, y, z) in BW, whole stances and
+    /// without the first 50 ms.
+    pub fitness: f64,
+    pub rmse: [f64; 3],
+    pub rmse_after_transient: [f64; 3],
+    pub evaluations: usize,
+    pub search: Search,
+    #[serde(skip)]
+    pub params: Params,
+}
+
+struct Objective<'a> {
+    target: &'a Target,
+    base: Params,
+    bounds: Vec<[f64; 2]>,
+    fields: Vec<fn(&mut Params) -> &mut f64>,
+    fitness: Fitness,
+}
+
+impl Objective<'_> {
+    fn params(&self, x: &[f64]) -> Params {
+        let mut p = self.target.fixing(&self.base);
+        for (field, value) in self.fields.iter().zip(x) {
+            *field(&mut p) = *value;
+        }
+        p
+    }
+}
+
+impl mh::Bounded for Objective<'_> {
+    fn bound(&self) -> &[[f64; 2]] {
+        &self.bounds
+    }
+}
+
+impl mh::ObjFunc for Objective<'_> {
+    type Ys = f64;
+    fn fitness(&self, x: &[f64]) -> f64 {
+        match self.target.errors(&self.params(x)) {
+            Ok(e) => self.fitness.of(&e),
+            Err(_) => PENALTY,
+        }
+    }
+}
+
+/// The field of the model parameter called `name` (a name of [`FITTED`]).
+fn field(name: &str) -> fn(&mut Params) -> &mut f64 {
+    match by_name(name).map(|v| v.access) {
+        Some(Access::Model(field)) => field,
+        _ => unreachable!("{name} is a model parameter of the variable table"),
+    }
+}
+
+/// The names of every parameter in [`FITTED`].
+pub fn all_fitted() -> Vec<&'static str> {
+    FITTED.iter().map(|(n, _)| *n).collect()
+}
+
+/// Fits the parameters named in `fitted` (names of [`FITTED`]) to `target`, the others
+/// kept at `base`'s values; `progress` is called after each generation with its number.
+pub fn fit(
+    target: &Target,
+    base: &Params,
+    search: &Search,
+    fitted: &[&str],
+    mut progress: impl FnMut(u64) + Send,
+) -> Fit {
+    let chosen: Vec<_> = FITTED.iter().filter(|(n, _)| fitted.contains(n)).collect();
+    assert_eq!(
+        chosen.len(),
+        fitted.len(),
+        "every fitted parameter is one of FITTED"
+    );
+    let objective = Objective {
+        target,
+        base: *base,
+        bounds: chosen.iter().map(|(_, b)| *b).collect(),
+        fields: chosen.iter().map(|(n, _)| field(n)).collect(),
+        fitness: search.fitness,
+    };
+    let generations = search.generations;
+    let solver = mh::Solver::build(mh::Rga::default().mutate(search.mutation), objective)
+        .pop_num(search.population)
+        .seed(search.seed)
+        .task(|ctx| ctx.gen >= generations)
+        .callback(|ctx| progress(ctx.gen))
+        .solve();
+    let params = solver.func().params(solver.as_best_xs());
+    let errors = target.errors(&params).unwrap_or_default();
+    let parameters = walker3d::variables::VARIABLES
+        .iter()
+        .filter_map(|v| match v.access {
+            Access::Model(f) => Some((v.name.to_owned(), *f(&mut params.clone()))),
+            _ => None,
+        })
+        .collect();
+    Fit {
+        trial: target.name.clone(),
+        parameters,
+        fitness: *solver.as_best_fit(),
+        rmse: errors.whole,
+        rmse_after_transient: errors.after_transient,
+        evaluations: search.population * (search.generations as usize + 1),
+        search: *search,
+        params,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use walker3d::fit::{model_stance, Stance};
+    use walker3d::metrics::Foot;
+
+    /// Forces made by the model with known parameters plus noise like a force plate's
+    /// (white, 0.005 BW), fitted back: the known parameters are recovered and the
+    /// vertical RMSE is at the noise level.
+    #[test]
+    fn identification_recovers_known_parameters_from_noisy_model_forces() {
+        let truth = Params {
+            m: 70.0,
+            k: 24_000.0,
+            zeta: 0.06,
+            alpha0: 0.36,
+            f_step: 1.9,
+            ..Params::default()
+        };
+        let dt = 1e-3;
+        let stance = model_stance(&truth, dt).unwrap();
+        // A small deterministic generator: the test needs noise, not a dependency.
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut noise = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            // Uniform on [-1, 1) scaled to a standard deviation of 0.005 BW.
+            ((state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0) * 0.005 * 3f64.sqrt()
+        };
+        let weight = truth.weight();
+        let noisy = |s: &Stance, noise: &mut dyn FnMut() -> f64| Stance {
+            dt,
+            force: s.force.iter().map(|f| f.map(|x| x + noise() * weight)).collect(),
+        };
+        let left = noisy(&stance, &mut noise);
+        let right = noisy(&stance.mirrored(), &mut noise);
+        let target = Target {
+            name: "synthetic".into(),
+            mass: truth.m,
+            f_step: truth.f_step,
+            dt,
+            stances: vec![(Foot::Left, left), (Foot::Right, right)],
+        };
+        let search = Search {
+            population: 40,
+            generations: 30,
+            ..Search::default()
+        };
+        // The other fitted parameters at the truth: the test is of k, zeta and alpha0.
+        let fit = fit(&target, &truth, &search, &["k", "zeta", "alpha0"], |_| {});
+        let p = fit.params;
+        println!(
+            "recovered k {} (truth {}), zeta {} ({}), alpha0 {} ({}); RMSE z {} BW",
+            p.k, truth.k, p.zeta, truth.zeta, p.alpha0, truth.alpha0, fit.rmse[2]
+        );
+        // Measured: k 24 001 N/m, zeta 0.0599, alpha0 0.360003 rad, RMSE 0.00505 BW.
+        assert!((p.k - truth.k).abs() < 0.005 * truth.k, "k {}", p.k);
+        assert!((p.alpha0 - truth.alpha0).abs() < 1e-3, "alpha0 {}", p.alpha0);
+        assert!((p.zeta - truth.zeta).abs() < 0.01, "zeta {}", p.zeta);
+        assert!(
+            fit.rmse[2] < 0.0055,
+            "vertical RMSE {} against noise of 0.005",
+            fit.rmse[2]
+        );
+    }
+}
