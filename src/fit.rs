@@ -14,21 +14,35 @@
 //! whole stances and without the first 50 ms of each, where the heel-strike transient
 //! sits that a model without a foot mass cannot make.
 
+use std::sync::Arc;
+
 use crate::deck::DeckInput;
+use crate::gait_solve::{Effort, Gait};
 use crate::measured::schreiber::Trial;
 use crate::metrics::Foot;
 use crate::params::{Params, Placement, Tolerances};
 use crate::walker::{Walker, WalkerError};
 
-/// The integrator's tolerances for fitting: the stance of a candidate differs from the
-/// default tolerances' by less than 1e-9 BW (measured at 1.7, 2.0 and 2.3 Hz), far
-/// below any error a fit tells apart, at half the cost of a candidate (1.5 ms against
-/// 2.4 ms, gait solve included).
+/// How hard a candidate's gait is sought: the direct solve alone, with no advice on
+/// failure. Measured on 300 random candidates in the fit's bounds (at 1.9 Hz): it finds
+/// 97 of the 115 gaits that continuation from the default walker finds too, and a
+/// candidate without a gait costs 0.7 ms instead of 20 ms (2.1 ms against 3.7 ms for one
+/// with). The search avoids the few gaits only continuation reaches; the fits' results
+/// are evaluated again with the full effort.
+pub const FIT_EFFORT: Effort = Effort {
+    continuation: false,
+    advice: false,
+};
+
+/// The integrator's tolerances for fitting: a candidate's stance differs from the
+/// default tolerances' by less than 5e-8 BW (measured at 1.7, 2.0 and 2.3 Hz), far below
+/// any error a fit tells apart, at about half the cost (1.3 ms against 2.4 ms, gait
+/// solve included).
 pub const FIT_TOLERANCES: Tolerances = Tolerances {
-    rtol: 1e-9,
-    atol: 1e-11,
-    orbit_rtol: 1e-11,
-    orbit_tol: 1e-9,
+    rtol: 1e-8,
+    atol: 1e-10,
+    orbit_rtol: 1e-10,
+    orbit_tol: 1e-8,
 };
 
 /// The heel-strike transient's length, s: left out of the second set of errors.
@@ -62,7 +76,8 @@ pub fn model_stance(params: &Params, dt: f64) -> Result<Stance, WalkerError> {
         feedback: false,
         ..*params
     };
-    let mut walker = Walker::with(params, Placement::default(), FIT_TOLERANCES)?;
+    let gait = Gait::solve_with(&params, &FIT_TOLERANCES, &FIT_EFFORT)?;
+    let mut walker = Walker::from_gait(params, Placement::default(), FIT_TOLERANCES, Arc::new(gait))?;
     let still = DeckInput::default();
     // The walk starts at an apex on the right foot: the left touches down within the
     // half cycle.
@@ -73,18 +88,21 @@ pub fn model_stance(params: &Params, dt: f64) -> Result<Stance, WalkerError> {
         }
         walker.step_to_contact_change(limit, &still)?;
     }
-    let mut force = Vec::with_capacity((1.0 / (params.f_step * dt)) as usize);
-    loop {
-        let o = walker.outputs();
-        if !o.left.contact {
-            break;
+    // From the touchdown on, the outputs come from the integrator's dense output (a
+    // run samples them without stopping the integration at each sample); a stance is
+    // shorter than 1.5 steps.
+    let mut force = vec![walker.outputs().left.grf];
+    let mut lifted = false;
+    walker.run(1.5 / params.f_step, dt, &mut |o| {
+        lifted |= !o.left.contact;
+        if !lifted {
+            force.push(o.left.grf);
         }
-        force.push([o.left.grf.x, o.left.grf.y, o.left.grf.z]);
-        if walker.time() > 2.0 * limit {
-            return Err(WalkerError::Input("the left foot never lifted off".into()));
-        }
-        walker.step(dt, &still)?;
+    })?;
+    if !lifted {
+        return Err(WalkerError::Input("the left foot never lifted off".into()));
     }
+    let force = force.iter().map(|f| [f.x, f.y, f.z]).collect();
     Ok(Stance { dt, force })
 }
 

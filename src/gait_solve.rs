@@ -38,6 +38,16 @@ pub struct Gait {
 impl Gait {
     /// Solves the periodic gait of `params` (docs/model.md §6–7).
     pub fn solve(params: &Params, tolerances: &Tolerances) -> Result<Self, WalkerError> {
+        Self::solve_with(params, tolerances, &Effort::default())
+    }
+
+    /// [`Gait::solve`] with a chosen effort: a fit that tries thousands of candidates
+    /// wants a failure to be quick more than it wants to be told why.
+    pub fn solve_with(
+        params: &Params,
+        tolerances: &Tolerances,
+        effort: &Effort,
+    ) -> Result<Self, WalkerError> {
         params.validate()?;
         let k = Constants::new(params);
         if params.zeta > 0.0 && !params.push_off {
@@ -51,8 +61,18 @@ impl Gait {
             rtol: tolerances.orbit_rtol,
             atol: tolerances.orbit_rtol * 0.1,
         };
-        let orbit = find_orbit(params, &settings, tolerances.orbit_tol)
-            .map_err(|e| no_gait_message(params, &settings, tolerances.orbit_tol, e))?;
+        let found = if effort.continuation {
+            find_orbit(params, &settings, tolerances.orbit_tol)
+        } else {
+            solve_direct(params, &settings, tolerances.orbit_tol)
+        };
+        let orbit = found.map_err(|e| {
+            if effort.advice {
+                no_gait_message(params, &settings, tolerances.orbit_tol, e)
+            } else {
+                WalkerError::NoGait(format!("no periodic gait at f_step = {} Hz ({e})", params.f_step))
+            }
+        })?;
         let feedback = if params.feedback {
             Some(
                 Feedback::design(&k, &orbit, params.push_off, &settings).map_err(|e| {
@@ -85,6 +105,25 @@ impl Gait {
             feedback,
             orbit,
         })
+    }
+}
+
+/// How hard [`Gait::solve_with`] tries.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Effort {
+    /// Follow the gait from the default walker's by continuation when the direct solve
+    /// fails.
+    pub continuation: bool,
+    /// On failure, try the usual step frequencies to say which way f_step must move.
+    pub advice: bool,
+}
+
+impl Default for Effort {
+    fn default() -> Self {
+        Self {
+            continuation: true,
+            advice: true,
+        }
     }
 }
 
