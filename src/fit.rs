@@ -48,9 +48,11 @@ pub const FIT_TOLERANCES: Tolerances = Tolerances {
 /// The heel-strike transient's length, s: left out of the second set of errors.
 pub const TRANSIENT: f64 = 0.05;
 
-/// One foot's stance: force [F_x, F_y, F_z] on the walker (N) every `dt` from touchdown.
-#[derive(Clone, Debug, PartialEq)]
+/// One foot's stance: force [F_x, F_y, F_z] on the walker (N) every `dt` from
+/// touchdown, which is at `start` (s, on the clock of the walk or the record).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Stance {
+    pub start: f64,
     pub dt: f64,
     pub force: Vec<[f64; 3]>,
 }
@@ -63,6 +65,7 @@ impl Stance {
     /// The other foot's stance in a mirror-symmetric gait.
     pub fn mirrored(&self) -> Stance {
         Stance {
+            start: self.start,
             dt: self.dt,
             force: self.force.iter().map(|f| [f[0], -f[1], f[2]]).collect(),
         }
@@ -91,6 +94,7 @@ pub fn model_stance(params: &Params, dt: f64) -> Result<Stance, WalkerError> {
     // From the touchdown on, the outputs come from the integrator's dense output (a
     // run samples them without stopping the integration at each sample); a stance is
     // shorter than 1.5 steps.
+    let start = walker.time();
     let mut force = vec![walker.outputs().left.grf];
     let mut lifted = false;
     walker.run(1.5 / params.f_step, dt, &mut |o| {
@@ -103,7 +107,7 @@ pub fn model_stance(params: &Params, dt: f64) -> Result<Stance, WalkerError> {
         return Err(WalkerError::Input("the left foot never lifted off".into()));
     }
     let force = force.iter().map(|f| [f.x, f.y, f.z]).collect();
-    Ok(Stance { dt, force })
+    Ok(Stance { start, dt, force })
 }
 
 /// A measured trial's stance of each foot, in the project's axes (N), from its first
@@ -119,7 +123,14 @@ pub fn measured_stances(trial: &Trial) -> Vec<(Foot, Stance)> {
                 .plate(s.plate)
                 .expect("a stance's plate is in its record");
             let force = plate.force[s.first..=s.last].to_vec();
-            (s.foot, Stance { dt, force })
+            (
+                s.foot,
+                Stance {
+                    start: s.first as f64 * dt,
+                    dt,
+                    force,
+                },
+            )
         })
         .collect()
 }

@@ -11,7 +11,7 @@
 
 use metaheuristics_nature as mh;
 use serde::Serialize;
-use walker3d::fit::{Errors, Target};
+use walker3d::fit::{Errors, Stance, Target};
 use walker3d::variables::{by_name, Access};
 use walker3d::Params;
 
@@ -88,8 +88,55 @@ pub struct Fit {
     pub rmse_after_transient: [f64; 3],
     pub evaluations: usize,
     pub search: Search,
+    /// The fitted model's left-foot stance (its right foot's is the mirror image), from
+    /// its touchdown at `start` after the walk's first apex: what an FMU given the
+    /// fitted parameters produces.
+    pub model_stance: Option<Stance>,
     #[serde(skip)]
     pub params: Params,
+}
+
+impl Fit {
+    /// The fitted parameters as an SSP parameter-values file (`.ssv`, SSP 1.0), by FMU
+    /// name with their units: an FMU's start values.
+    pub fn ssv(&self) -> String {
+        let mut units = Vec::new();
+        let mut parameters = String::new();
+        for (name, value) in &self.parameters {
+            let unit = by_name(name).and_then(|v| v.unit).unwrap_or("1");
+            if !units.contains(&unit) {
+                units.push(unit);
+            }
+            parameters += &format!(
+                "    <ssv:Parameter name=\"{name}\"><ssv:Real value=\"{value:?}\" unit=\"{unit}\"/></ssv:Parameter>\n"
+            );
+        }
+        let units: String = units
+            .iter()
+            .map(|u| {
+                let [kg, m, s] = walker3d::variables::UNITS
+                    .iter()
+                    .find(|(n, _)| n == u)
+                    .map(|(_, e)| *e)
+                    .unwrap_or([0; 3]);
+                let exponents: String = [("kg", kg), ("m", m), ("s", s)]
+                    .iter()
+                    .filter(|(_, e)| *e != 0)
+                    .map(|(n, e)| format!(" {n}=\"{e}\""))
+                    .collect();
+                format!("    <ssc:Unit name=\"{u}\"><ssc:BaseUnit{exponents}/></ssc:Unit>\n")
+            })
+            .collect();
+        format!(
+            "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n\
+             <ssv:ParameterSet xmlns:ssv=\"http://ssp-standard.org/SSP1/SystemStructureParameterValues\" \
+             xmlns:ssc=\"http://ssp-standard.org/SSP1/SystemStructureCommon\" version=\"1.0\" name=\"{}\">\n\
+             \x20 <ssv:Parameters>\n{parameters}  </ssv:Parameters>\n\
+             \x20 <ssv:Units>\n{units}  </ssv:Units>\n\
+             </ssv:ParameterSet>\n",
+            self.trial
+        )
+    }
 }
 
 struct Objective<'a> {
@@ -170,6 +217,7 @@ pub fn fit(
         .solve();
     let params = solver.func().params(solver.as_best_xs());
     let errors = target.errors(&params).unwrap_or_default();
+    let model_stance = walker3d::fit::model_stance(&params, target.dt).ok();
     let parameters = walker3d::variables::VARIABLES
         .iter()
         .filter_map(|v| match v.access {
@@ -185,6 +233,7 @@ pub fn fit(
         rmse_after_transient: errors.after_transient,
         evaluations: search.population * (search.generations as usize + 1),
         search: *search,
+        model_stance,
         params,
     }
 }
@@ -192,7 +241,7 @@ pub fn fit(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use walker3d::fit::{model_stance, Stance};
+    use walker3d::fit::model_stance;
     use walker3d::metrics::Foot;
 
     /// Forces made by the model with known parameters plus noise like a force plate's
@@ -221,6 +270,7 @@ mod tests {
         };
         let weight = truth.weight();
         let noisy = |s: &Stance, noise: &mut dyn FnMut() -> f64| Stance {
+            start: 0.0,
             dt,
             force: s.force.iter().map(|f| f.map(|x| x + noise() * weight)).collect(),
         };

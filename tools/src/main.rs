@@ -97,13 +97,18 @@ fn fit(o: &FitOptions) -> Result<(), Box<dyn std::error::Error>> {
         let target = Target::of_trial(trial);
         let done = i as u64 * o.generations;
         let fitted = calibrate::all_fitted();
-        fits.push(calibrate::fit(
-            &target,
-            &Params::default(),
-            &search,
-            &fitted,
-            |g| bar.set_position(done + g),
-        ));
+        let fit = calibrate::fit(&target, &Params::default(), &search, &fitted, |g| {
+            bar.set_position(done + g)
+        });
+        if let Some(model) = &fit.model_stance {
+            let title = format!(
+                "{}: measured against fitted (k {:.0} N/m, zeta {:.3}, alpha0 {:.3} rad), RMSE z {:.3} BW",
+                trial.name, fit.params.k, fit.params.zeta, fit.params.alpha0, fit.rmse[2]
+            );
+            let png = o.out.join(format!("{}.png", trial.name));
+            plot::plot_fit(&png, &target.stances, model, fit.params.weight(), &title)?;
+        }
+        fits.push(fit);
     }
     bar.finish_and_clear();
     let seconds = clock.elapsed().as_secs_f64();
@@ -137,7 +142,13 @@ fn fit(o: &FitOptions) -> Result<(), Box<dyn std::error::Error>> {
     std::fs::create_dir_all(&o.out)?;
     let path = o.out.join("fits.json");
     std::fs::write(&path, serde_json::to_string_pretty(&fits)?)?;
-    println!("wrote {}", path.display());
+    for f in &fits {
+        std::fs::write(o.out.join(format!("{}.ssv", f.trial)), f.ssv())?;
+    }
+    println!(
+        "wrote {} and, per trial, a parameter-values file (.ssv) and a plot of the fit (.png)",
+        path.display()
+    );
     println!("Data: Schreiber & Moissenet (2019), Scientific Data 6: 111, doi:10.1038/s41597-019-0124-4, CC-BY-4.0.");
     Ok(())
 }
