@@ -17,9 +17,11 @@
 use std::sync::Arc;
 
 use crate::deck::DeckInput;
+use crate::gait::Control;
 use crate::gait_solve::{Effort, Gait};
 use crate::measured::schreiber::Trial;
 use crate::metrics::Foot;
+use crate::orbit::Apex;
 use crate::params::{Params, Placement, Tolerances};
 use crate::walker::{Walker, WalkerError};
 
@@ -32,6 +34,7 @@ use crate::walker::{Walker, WalkerError};
 pub const FIT_EFFORT: Effort = Effort {
     continuation: false,
     advice: false,
+    near: None,
 };
 
 /// The integrator's tolerances for fitting: a candidate's stance differs from the
@@ -75,11 +78,16 @@ impl Stance {
 /// The model's left-foot stance on its periodic gait, sampled every `dt` from the
 /// touchdown instant until liftoff.
 pub fn model_stance(params: &Params, dt: f64) -> Result<Stance, WalkerError> {
+    model_stance_with(params, dt, &FIT_EFFORT)
+}
+
+/// [`model_stance`] with the gait sought with `effort`.
+pub fn model_stance_with(params: &Params, dt: f64, effort: &Effort) -> Result<Stance, WalkerError> {
     let params = Params {
         feedback: false,
         ..*params
     };
-    let gait = Gait::solve_with(&params, &FIT_TOLERANCES, &FIT_EFFORT)?;
+    let gait = Gait::solve_with(&params, &FIT_TOLERANCES, effort)?;
     let mut walker = Walker::from_gait(params, Placement::default(), FIT_TOLERANCES, Arc::new(gait))?;
     let still = DeckInput::default();
     // The walk starts at an apex on the right foot: the left touches down within the
@@ -193,18 +201,42 @@ pub struct Target {
     /// Sample interval of the stances, s.
     pub dt: f64,
     pub stances: Vec<(Foot, Stance)>,
+    /// The default walker's gait at this mass and step frequency, where each
+    /// candidate's gait solve starts (the same start for every candidate: the fit stays
+    /// reproducible however the candidates are shared among threads).
+    pub near: Option<(Apex, Control)>,
 }
 
 impl Target {
+    pub fn new(name: &str, mass: f64, f_step: f64, dt: f64, stances: Vec<(Foot, Stance)>) -> Self {
+        let start = Params {
+            m: mass,
+            f_step,
+            feedback: false,
+            ..Params::default()
+        };
+        let near = Gait::solve_with(&start, &FIT_TOLERANCES, &Effort::default())
+            .ok()
+            .map(|g| (g.orbit.apex, g.orbit.control));
+        Self {
+            name: name.to_owned(),
+            mass,
+            f_step,
+            dt,
+            stances,
+            near,
+        }
+    }
+
     /// A measured trial: its stances, its subject's mass, its step frequency.
     pub fn of_trial(trial: &Trial) -> Self {
-        Self {
-            name: trial.name.clone(),
-            mass: trial.subject.mass,
-            f_step: trial.step_frequency(),
-            dt: 1.0 / trial.record.sample_rate,
-            stances: measured_stances(trial),
-        }
+        Self::new(
+            &trial.name,
+            trial.subject.mass,
+            trial.step_frequency(),
+            1.0 / trial.record.sample_rate,
+            measured_stances(trial),
+        )
     }
 
     /// `params` with the mass and step frequency the data fix.
@@ -220,7 +252,11 @@ impl Target {
     /// by the target's).
     pub fn errors(&self, params: &Params) -> Result<Errors, WalkerError> {
         let params = self.fixing(params);
-        let model = model_stance(&params, self.dt)?;
+        let effort = Effort {
+            near: self.near,
+            ..FIT_EFFORT
+        };
+        let model = model_stance_with(&params, self.dt, &effort)?;
         Ok(errors(&model, &self.stances, params.weight()))
     }
 }

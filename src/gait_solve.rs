@@ -64,7 +64,7 @@ impl Gait {
         let found = if effort.continuation {
             find_orbit(params, &settings, tolerances.orbit_tol)
         } else {
-            solve_direct(params, &settings, tolerances.orbit_tol)
+            solve_direct_near(params, &settings, tolerances.orbit_tol, effort.near.as_ref())
         };
         let orbit = found.map_err(|e| {
             if effort.advice {
@@ -109,13 +109,16 @@ impl Gait {
 }
 
 /// How hard [`Gait::solve_with`] tries.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Effort {
     /// Follow the gait from the default walker's by continuation when the direct solve
     /// fails.
     pub continuation: bool,
     /// On failure, try the usual step frequencies to say which way f_step must move.
     pub advice: bool,
+    /// The apex and control of a gait of similar parameters, to start the direct solve
+    /// from before the paper's initial state (a fit's candidates are near each other).
+    pub near: Option<(Apex, Control)>,
 }
 
 impl Default for Effort {
@@ -123,6 +126,7 @@ impl Default for Effort {
         Self {
             continuation: true,
             advice: true,
+            near: None,
         }
     }
 }
@@ -139,8 +143,28 @@ fn orbit_spec(params: &Params, push_enabled: bool) -> OrbitSpec {
 /// The shooting solve from the paper's initial state (θ0, φ0, θ̇0, φ̇0) and, failing
 /// that, from a start built from the step frequency.
 fn solve_direct(params: &Params, settings: &Settings, tol: f64) -> Result<Orbit, GaitError> {
+    solve_direct_near(params, settings, tol, None)
+}
+
+/// [`solve_direct`], trying first from `near`, the apex and control of a gait of
+/// similar parameters.
+fn solve_direct_near(
+    params: &Params,
+    settings: &Settings,
+    tol: f64,
+    near: Option<&(Apex, Control)>,
+) -> Result<Orbit, GaitError> {
     let k = Constants::new(params);
     let spec = orbit_spec(params, params.push_off);
+    if let Some((apex, control)) = near {
+        let guess = Control {
+            alpha: params.alpha0,
+            ..*control
+        };
+        if let Ok(orbit) = orbit::solve(&k, &spec, (apex, &guess), settings, tol) {
+            return Ok(orbit);
+        }
+    }
     let l_guess = params.l0 - 0.7 * params.weight() / params.k;
     let control = Control {
         alpha: params.alpha0,

@@ -217,7 +217,7 @@ pub fn fit(
         .solve();
     let params = solver.func().params(solver.as_best_xs());
     let errors = target.errors(&params).unwrap_or_default();
-    let model_stance = walker3d::fit::model_stance(&params, target.dt).ok();
+    let model_stance = walker3d::fit::model_stance(&target.fixing(&params), target.dt).ok();
     let parameters = walker3d::variables::VARIABLES
         .iter()
         .filter_map(|v| match v.access {
@@ -276,13 +276,13 @@ mod tests {
         };
         let left = noisy(&stance, &mut noise);
         let right = noisy(&stance.mirrored(), &mut noise);
-        let target = Target {
-            name: "synthetic".into(),
-            mass: truth.m,
-            f_step: truth.f_step,
+        let target = Target::new(
+            "synthetic",
+            truth.m,
+            truth.f_step,
             dt,
-            stances: vec![(Foot::Left, left), (Foot::Right, right)],
-        };
+            vec![(Foot::Left, left), (Foot::Right, right)],
+        );
         let search = Search {
             population: 40,
             generations: 30,

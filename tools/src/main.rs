@@ -40,8 +40,10 @@ struct FitOptions {
     /// One trial of it, e.g. 2014004_C4_02 (all of them without).
     #[arg(long)]
     trial: Option<String>,
-    /// Fit the vertical force alone (the paper's), or all three axes with --weights.
-    #[arg(long, value_parser = ["vertical", "three-axis"], default_value = "vertical")]
+    /// Fit all three axes, weighted by --weights (the default: on the 24 trials it halves
+    /// the fore-aft error at the same vertical error, docs/validation.md), or the
+    /// vertical force alone (the paper's fitness).
+    #[arg(long, value_parser = ["three-axis", "vertical"], default_value = "three-axis")]
     fitness: String,
     /// Weights of the fore-aft, lateral and vertical RMSE in the three-axis fitness.
     #[arg(long, value_delimiter = ',', num_args = 3, default_values_t = [1.0, 1.0, 1.0])]
