@@ -1,7 +1,9 @@
 //! Identifies a trial's parameters (issue 8): the source paper's genetic algorithm
 //! (population 100, mutation rate 0.01, 50 generations, seeded) minimising the RMSE of
-//! the vertical force in body weights, or a three-axis RMSE with weights, over the
-//! fitness of `walker3d::fit`, with candidates evaluated in parallel (rayon).
+//! the vertical force in body weights ([`Search::default`], the paper's), or a
+//! three-axis RMSE with weights (the command line's default, chosen from the data:
+//! docs/validation.md), over the fitness of `walker3d::fit`, with candidates evaluated
+//! in parallel (rayon).
 //!
 //! The genetic algorithm is `metaheuristics-nature`'s real-coded GA (RGA), a maintained
 //! crate whose seeded random numbers give the same result on one thread or many; the
