@@ -26,7 +26,6 @@
 //! and puts the left foot's centre of pressure left of the right foot's
 //! (`tests` below).
 
-use std::io::Read;
 use std::path::Path;
 
 use super::{MeasuredError, Plate, CONTACT_THRESHOLD};
@@ -41,14 +40,25 @@ fn text(path: &Path) -> Result<String, MeasuredError> {
     let io = |e| MeasuredError::Io(path.to_path_buf(), e);
     let bytes = std::fs::read(path).map_err(io)?;
     if path.extension().is_some_and(|e| e == "gz") {
-        let mut text = String::new();
-        flate2::read::GzDecoder::new(&bytes[..])
-            .read_to_string(&mut text)
-            .map_err(io)?;
-        Ok(text)
+        gunzip(&bytes).map_err(io)
     } else {
         String::from_utf8(bytes).map_err(|e| bad(&path.display().to_string(), e))
     }
+}
+
+#[cfg(feature = "gzip")]
+fn gunzip(bytes: &[u8]) -> std::io::Result<String> {
+    use std::io::Read;
+    let mut text = String::new();
+    flate2::read::GzDecoder::new(bytes).read_to_string(&mut text)?;
+    Ok(text)
+}
+
+#[cfg(not(feature = "gzip"))]
+fn gunzip(_: &[u8]) -> std::io::Result<String> {
+    Err(std::io::Error::other(
+        "this build of walker3d reads no gzip (its feature `gzip` is off)",
+    ))
 }
 
 impl ForceRecord {
