@@ -40,6 +40,7 @@
 //! record in push-off) has a small mean force of the wrong sign.
 
 pub mod mot;
+pub mod plain;
 pub mod schreiber;
 
 use std::fmt;

@@ -1,0 +1,221 @@
+//! Ground reaction forces as a plain CSV table: a header row, `time` (s) first, then
+//! either each foot's force, named as the FMU's outputs (`Fx_left`, `Fy_left`,
+//! `Fz_left`, `Fx_right`, `Fy_right`, `Fz_right`), or the total (`Fx`, `Fy`, `Fz`), in the
+//! project's axes (x forward, y left, z up), in newtons or in body weights. One row per
+//! sample, uniformly spaced. The feet's forces become plates 1 (left) and 2 (right),
+//! the total plate 1; there are no centres of pressure.
+
+use std::path::Path;
+
+use super::{ForceRecord, MeasuredError, Plate};
+
+/// What the numbers of a table are.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ForceUnit {
+    Newtons,
+    /// Body weights of a person weighing this many newtons (m g).
+    BodyWeights(f64),
+}
+
+fn bad(name: &str, why: impl std::fmt::Display) -> MeasuredError {
+    MeasuredError::Format(format!("{name} is not a force table: {why}"))
+}
+
+const FEET: [&str; 6] = [
+    "Fx_left", "Fy_left", "Fz_left", "Fx_right", "Fy_right", "Fz_right",
+];
+const TOTAL: [&str; 3] = ["Fx", "Fy", "Fz"];
+
+impl ForceRecord {
+    /// Reads a force table (see the module's format).
+    pub fn read_table(path: impl AsRef<Path>, unit: ForceUnit) -> Result<ForceRecord, MeasuredError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|e| MeasuredError::Io(path.to_path_buf(), e))?;
+        Self::parse_table(&text, &path.display().to_string(), unit)
+    }
+
+    /// Parses a force table; `name` is for the messages.
+    pub fn parse_table(text: &str, name: &str, unit: ForceUnit) -> Result<ForceRecord, MeasuredError> {
+        let scale = match unit {
+            ForceUnit::Newtons => 1.0,
+            ForceUnit::BodyWeights(w) if w.is_finite() && w > 0.0 => w,
+            ForceUnit::BodyWeights(w) => return Err(bad(name, format!("a body weight of {w} N"))),
+        };
+        let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty());
+        let (_, header) = lines.next().ok_or_else(|| bad(name, "it is empty"))?;
+        let columns: Vec<&str> = header.split(',').map(str::trim).collect();
+        if columns.first() != Some(&"time") {
+            return Err(bad(name, "the first column is not `time`"));
+        }
+        let groups: &[&[&str]] = if columns[1..] == FEET {
+            &[&FEET[..3], &FEET[3..]]
+        } else if columns[1..] == TOTAL {
+            &[&TOTAL]
+        } else {
+            return Err(bad(
+                name,
+                format!(
+                    "the columns after `time` must be {} or {}, not {}",
+                    FEET.join(","),
+                    TOTAL.join(","),
+                    columns[1..].join(",")
+                ),
+            ));
+        };
+        let mut rows: Vec<Vec<f64>> = Vec::new();
+        for (i, line) in lines {
+            let row: Vec<f64> = line
+                .split(',')
+                .map(|v| v.trim().parse::<f64>())
+                .collect::<Result<_, _>>()
+                .map_err(|e| bad(name, format!("line {}: {e}", i + 1)))?;
+            if row.len() != columns.len() {
+                return Err(bad(
+                    name,
+                    format!(
+                        "line {} has {} values for {} columns",
+                        i + 1,
+                        row.len(),
+                        columns.len()
+                    ),
+                ));
+            }
+            if row.iter().any(|x| !x.is_finite()) {
+                return Err(bad(
+                    name,
+                    format!("line {} holds a value that is not finite", i + 1),
+                ));
+            }
+            rows.push(row);
+        }
+        if rows.len() < 2 {
+            return Err(bad(name, "fewer than two samples"));
+        }
+        let n = rows.len();
+        let dt = (rows[n - 1][0] - rows[0][0]) / (n - 1) as f64;
+        let uniform = rows
+            .windows(2)
+            .all(|w| ((w[1][0] - w[0][0]) - dt).abs() <= 1e-6 * dt.abs().max(1e-12));
+        if !dt.is_finite() || dt <= 0.0 || !uniform {
+            return Err(bad(name, "the samples are not uniformly spaced in time"));
+        }
+        let plates = groups
+            .iter()
+            .enumerate()
+            .map(|(p, group)| {
+                let first = 1 + 3 * p;
+                debug_assert_eq!(columns[first], group[0]);
+                Plate {
+                    number: p + 1,
+                    force: rows
+                        .iter()
+                        .map(|r| [r[first] * scale, r[first + 1] * scale, r[first + 2] * scale])
+                        .collect(),
+                    cop: vec![[0.0; 2]; n],
+                    mz: vec![0.0; n],
+                }
+            })
+            .collect();
+        Ok(ForceRecord {
+            sample_rate: 1.0 / dt,
+            plates,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::metrics::Foot;
+
+    /// A walk of the model written as a table, read back: the feet's stances are where
+    /// the model has them, and body weights scale as said.
+    #[test]
+    fn a_walk_written_as_a_table_reads_back_with_its_stances() {
+        let mut walker = crate::Walker::new(crate::Params::default()).unwrap();
+        let mut text = String::from("time,Fx_left,Fy_left,Fz_left,Fx_right,Fy_right,Fz_right\n");
+        let mut contacts = Vec::new();
+        for i in 0..1500 {
+            let o = if i == 0 {
+                walker.outputs()
+            } else {
+                walker.advance(1e-3, &crate::DeckInput::default()).unwrap()
+            };
+            let (l, r) = (o.left.grf, o.right.grf);
+            text += &format!(
+                "{},{},{},{},{},{},{}\n",
+                i as f64 * 1e-3,
+                l.x,
+                l.y,
+                l.z,
+                r.x,
+                r.y,
+                r.z
+            );
+            contacts.push(o.left.contact);
+        }
+        let record = ForceRecord::parse_table(&text, "walk", ForceUnit::Newtons).unwrap();
+        assert!((record.sample_rate - 1000.0).abs() < 1e-6);
+        let stances = record.stances(&[1, 2]).unwrap();
+        // The left foot touches down where the model's did, and the vote calls it left.
+        let left = stances.iter().find(|s| s.plate == 1).unwrap();
+        assert_eq!(left.foot, Foot::Left);
+        let touchdown = contacts.iter().position(|c| *c).unwrap();
+        assert!(
+            left.first.abs_diff(touchdown) <= 3,
+            "{} against {touchdown}",
+            left.first
+        );
+        let weight = crate::Params::default().weight();
+        let in_bw = text
+            .lines()
+            .enumerate()
+            .map(|(i, l)| {
+                if i == 0 {
+                    l.to_string()
+                } else {
+                    let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+                    let mut out = vec![v[0].to_string()];
+                    out.extend(v[1..].iter().map(|x| (x / weight).to_string()));
+                    out.join(",")
+                }
+            })
+            .collect::<Vec<_>>()
+            .join("\n");
+        let scaled = ForceRecord::parse_table(&in_bw, "walk in BW", ForceUnit::BodyWeights(weight)).unwrap();
+        let peak = |r: &ForceRecord| r.plates[0].force.iter().map(|f| f[2]).fold(0.0, f64::max);
+        assert!((peak(&scaled) - peak(&record)).abs() < 1e-9 * peak(&record));
+    }
+
+    #[test]
+    fn refuses_what_is_not_a_force_table_and_says_why() {
+        let good = "time,Fx,Fy,Fz\n0,0,0,700\n0.001,1,2,710\n";
+        assert_eq!(
+            ForceRecord::parse_table(good, "t", ForceUnit::Newtons)
+                .unwrap()
+                .plates
+                .len(),
+            1
+        );
+        let cases = [
+            ("", "empty"),
+            ("t,Fx,Fy,Fz\n0,1,2,3\n", "time"),
+            ("time,Fx,Fz\n0,1,2\n0.1,1,2\n", "must be"),
+            ("time,Fx,Fy,Fz\n0,1,2,3\n0.001,1,x,3\n", "line 3"),
+            ("time,Fx,Fy,Fz\n0,1,2,3\n0.001,1,2\n", "values for"),
+            ("time,Fx,Fy,Fz\n0,1,2,3\n0.001,1,2,3\n0.005,1,2,3\n", "uniformly"),
+            ("time,Fx,Fy,Fz\n0,1,2,3\n", "two samples"),
+            ("time,Fx,Fy,Fz\n0,1,2,3\n0.001,1,2,NaN\n", "not finite"),
+        ];
+        for (text, expected) in cases {
+            let e = ForceRecord::parse_table(text, "t.csv", ForceUnit::Newtons)
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains(expected), "{expected}: {e}");
+        }
+        let e = ForceRecord::parse_table(good, "t", ForceUnit::BodyWeights(-1.0))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("body weight"), "{e}");
+    }
+}
