@@ -116,6 +116,47 @@ impl From<MetricsError> for MeasuredError {
     }
 }
 
+/// Rows of numbers, one per `(label, line)`, each `width` finite values split by
+/// `split`, and the sample interval of their first column (time), which must be
+/// uniform; the error says which row and why (`what` names the file for the messages).
+fn sample_rows<'a>(
+    rows: impl Iterator<Item = (String, &'a str)>,
+    split: fn(&str) -> Vec<&str>,
+    width: usize,
+    what: &dyn Fn(String) -> MeasuredError,
+) -> Result<(Vec<Vec<f64>>, f64), MeasuredError> {
+    let mut out: Vec<Vec<f64>> = Vec::new();
+    for (label, line) in rows.filter(|(_, l)| !l.trim().is_empty()) {
+        let row: Vec<f64> = split(line)
+            .into_iter()
+            .map(|v| v.trim().parse::<f64>())
+            .collect::<Result<_, _>>()
+            .map_err(|e| what(format!("{label}: {e}")))?;
+        if row.len() != width {
+            return Err(what(format!(
+                "{label} has {} values for {width} columns",
+                row.len()
+            )));
+        }
+        if row.iter().any(|x| !x.is_finite()) {
+            return Err(what(format!("{label} holds a value that is not finite")));
+        }
+        out.push(row);
+    }
+    if out.len() < 2 {
+        return Err(what("fewer than two samples".into()));
+    }
+    let n = out.len();
+    let dt = (out[n - 1][0] - out[0][0]) / (n - 1) as f64;
+    let uniform = out
+        .windows(2)
+        .all(|w| ((w[1][0] - w[0][0]) - dt).abs() <= 1e-6 * dt.abs().max(1e-12));
+    if !dt.is_finite() || dt <= 0.0 || !uniform {
+        return Err(what("the samples are not uniformly spaced in time".into()));
+    }
+    Ok((out, dt))
+}
+
 fn format_err(s: impl Into<String>) -> MeasuredError {
     MeasuredError::Format(format!("not a .forces record: {}", s.into()))
 }

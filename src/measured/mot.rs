@@ -28,7 +28,7 @@
 
 use std::path::Path;
 
-use super::{MeasuredError, Plate, CONTACT_THRESHOLD};
+use super::{sample_rows, MeasuredError, Plate, CONTACT_THRESHOLD};
 use crate::measured::ForceRecord;
 
 fn bad(path: &str, why: impl std::fmt::Display) -> MeasuredError {
@@ -96,44 +96,12 @@ impl ForceRecord {
         if plates.is_empty() {
             return Err(bad(name, "no `ground_force_1_v*` columns"));
         }
-        let mut time = Vec::new();
-        let mut rows: Vec<Vec<f64>> = Vec::new();
-        for (i, line) in lines.enumerate().filter(|(_, l)| !l.trim().is_empty()) {
-            let row: Vec<f64> = line
-                .split_whitespace()
-                .map(|v| v.parse::<f64>())
-                .collect::<Result<_, _>>()
-                .map_err(|e| bad(name, format!("data row {}: {e}", i + 1)))?;
-            if row.len() != columns.len() {
-                return Err(bad(
-                    name,
-                    format!(
-                        "data row {} has {} values for {} columns",
-                        i + 1,
-                        row.len(),
-                        columns.len()
-                    ),
-                ));
-            }
-            if row.iter().any(|x| !x.is_finite()) {
-                return Err(bad(
-                    name,
-                    format!("data row {} holds a value that is not finite", i + 1),
-                ));
-            }
-            time.push(row[0]);
-            rows.push(row);
-        }
-        if rows.len() < 2 {
-            return Err(bad(name, "fewer than two samples"));
-        }
-        let dt = (time[time.len() - 1] - time[0]) / (time.len() - 1) as f64;
-        let uniform = time
-            .windows(2)
-            .all(|w| ((w[1] - w[0]) - dt).abs() <= 1e-6 * dt.abs().max(1e-9));
-        if !dt.is_finite() || dt <= 0.0 || !uniform {
-            return Err(bad(name, "the samples are not uniformly spaced in time"));
-        }
+        let (rows, dt) = sample_rows(
+            lines.enumerate().map(|(i, l)| (format!("data row {}", i + 1), l)),
+            |l| l.split_whitespace().collect(),
+            columns.len(),
+            &|why| bad(name, why),
+        )?;
         let direction = walking_direction(&rows, &plates).ok_or_else(|| {
             MeasuredError::Walk(format!(
                 "{name}: the walking direction cannot be told (fewer than two stances, or the \

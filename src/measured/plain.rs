@@ -7,7 +7,7 @@
 
 use std::path::Path;
 
-use super::{ForceRecord, MeasuredError, Plate};
+use super::{sample_rows, ForceRecord, MeasuredError, Plate};
 
 /// What the numbers of a table are.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -62,43 +62,13 @@ impl ForceRecord {
                 ),
             ));
         };
-        let mut rows: Vec<Vec<f64>> = Vec::new();
-        for (i, line) in lines {
-            let row: Vec<f64> = line
-                .split(',')
-                .map(|v| v.trim().parse::<f64>())
-                .collect::<Result<_, _>>()
-                .map_err(|e| bad(name, format!("line {}: {e}", i + 1)))?;
-            if row.len() != columns.len() {
-                return Err(bad(
-                    name,
-                    format!(
-                        "line {} has {} values for {} columns",
-                        i + 1,
-                        row.len(),
-                        columns.len()
-                    ),
-                ));
-            }
-            if row.iter().any(|x| !x.is_finite()) {
-                return Err(bad(
-                    name,
-                    format!("line {} holds a value that is not finite", i + 1),
-                ));
-            }
-            rows.push(row);
-        }
-        if rows.len() < 2 {
-            return Err(bad(name, "fewer than two samples"));
-        }
+        let (rows, dt) = sample_rows(
+            lines.map(|(i, l)| (format!("line {}", i + 1), l)),
+            |l| l.split(',').collect(),
+            columns.len(),
+            &|why| bad(name, why),
+        )?;
         let n = rows.len();
-        let dt = (rows[n - 1][0] - rows[0][0]) / (n - 1) as f64;
-        let uniform = rows
-            .windows(2)
-            .all(|w| ((w[1][0] - w[0][0]) - dt).abs() <= 1e-6 * dt.abs().max(1e-12));
-        if !dt.is_finite() || dt <= 0.0 || !uniform {
-            return Err(bad(name, "the samples are not uniformly spaced in time"));
-        }
         let plates = groups
             .iter()
             .enumerate()
