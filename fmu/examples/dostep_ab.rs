@@ -69,22 +69,12 @@ fn guid(xml: &str) -> String {
     xml[start..].split('"').next().expect("a quoted GUID").to_owned()
 }
 
-fn thread_cpu_ns() -> u64 {
-    #[repr(C)]
-    struct Timespec {
-        tv_sec: i64,
-        tv_nsec: i64,
-    }
-    extern "C" {
-        fn clock_gettime(clock: i32, ts: *mut Timespec) -> i32;
-    }
-    let mut ts = Timespec {
-        tv_sec: 0,
-        tv_nsec: 0,
-    };
-    unsafe { clock_gettime(3, &mut ts) };
-    ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
-}
+/// The benchmarks' CPU clock of the calling thread (only its `thread_cpu_ns` is used
+/// here).
+#[path = "../../benches/cpu_time/mod.rs"]
+#[allow(dead_code, unused_macros, unused_imports)]
+mod cpu_time;
+use cpu_time::thread_cpu_ns;
 
 fn load(fmu: &Path, dir: &Path, k: usize, callbacks: &Fmi2CallbackFunctions) -> Build {
     let (xml, binary) = unpack(fmu, dir, k);
