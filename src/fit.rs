@@ -17,6 +17,7 @@
 use std::sync::Arc;
 
 use crate::deck::DeckInput;
+use crate::footfall::Load;
 use crate::gait::Control;
 use crate::gait_solve::{Effort, Gait};
 use crate::measured::schreiber::Trial;
@@ -66,6 +67,11 @@ impl Stance {
     }
 
     /// The other foot's stance in a mirror-symmetric gait.
+    /// The load of this left stance and its mirror image repeated at `f_step`.
+    pub fn load(&self, f_step: f64, body_weight: f64) -> Load {
+        Load::of(&self.force, &self.mirrored().force, self.dt, f_step, body_weight)
+    }
+
     pub fn mirrored(&self) -> Stance {
         Stance {
             start: self.start,
@@ -83,12 +89,17 @@ pub fn model_stance(params: &Params, dt: f64) -> Result<Stance, WalkerError> {
 
 /// [`model_stance`] with the gait sought with `effort`.
 pub fn model_stance_with(params: &Params, dt: f64, effort: &Effort) -> Result<Stance, WalkerError> {
+    model_footfall(params, dt, effort).map(|(stance, _)| stance)
+}
+
+/// [`model_stance_with`] and the periodic gait it was taken from.
+pub fn model_footfall(params: &Params, dt: f64, effort: &Effort) -> Result<(Stance, Arc<Gait>), WalkerError> {
     let params = Params {
         feedback: false,
         ..*params
     };
-    let gait = Gait::solve_with(&params, &FIT_TOLERANCES, effort)?;
-    let mut walker = Walker::from_gait(params, Placement::default(), FIT_TOLERANCES, Arc::new(gait))?;
+    let gait = Arc::new(Gait::solve_with(&params, &FIT_TOLERANCES, effort)?);
+    let mut walker = Walker::from_gait(params, Placement::default(), FIT_TOLERANCES, gait.clone())?;
     let still = DeckInput::default();
     // The walk starts at an apex on the right foot: the left touches down within the
     // half cycle.
@@ -115,7 +126,7 @@ pub fn model_stance_with(params: &Params, dt: f64, effort: &Effort) -> Result<St
         return Err(WalkerError::Input("the left foot never lifted off".into()));
     }
     let force = force.iter().map(|f| [f.x, f.y, f.z]).collect();
-    Ok(Stance { start, dt, force })
+    Ok((Stance { start, dt, force }, gait))
 }
 
 /// A measured trial's stance of each foot, in the project's axes (N), from its first
@@ -201,6 +212,8 @@ pub struct Target {
     /// Sample interval of the stances, s.
     pub dt: f64,
     pub stances: Vec<(Foot, Stance)>,
+    /// Walking speed, m/s, where the data give it.
+    pub speed: Option<f64>,
     /// The default walker's gait at this mass and step frequency, where each
     /// candidate's gait solve starts (the same start for every candidate: the fit stays
     /// reproducible however the candidates are shared among threads).
@@ -224,18 +237,41 @@ impl Target {
             f_step,
             dt,
             stances,
+            speed: None,
             near,
         }
     }
 
     /// A measured trial: its stances, its subject's mass, its step frequency.
     pub fn of_trial(trial: &Trial) -> Self {
-        Self::new(
-            &trial.name,
-            trial.subject.mass,
-            trial.step_frequency(),
-            1.0 / trial.record.sample_rate,
-            measured_stances(trial),
+        Self {
+            speed: Some(trial.speed),
+            ..Self::new(
+                &trial.name,
+                trial.subject.mass,
+                trial.step_frequency(),
+                1.0 / trial.record.sample_rate,
+                measured_stances(trial),
+            )
+        }
+    }
+
+    /// The measured load: the first stance of each foot repeated at the step
+    /// frequency (`crate::footfall`); a foot without a stance counts as none.
+    pub fn measured_load(&self) -> Load {
+        let first = |foot: Foot| {
+            self.stances
+                .iter()
+                .find(|(f, _)| *f == foot)
+                .map(|(_, s)| s.force.as_slice())
+                .unwrap_or(&[])
+        };
+        Load::of(
+            first(Foot::Left),
+            first(Foot::Right),
+            self.dt,
+            self.f_step,
+            self.fixing(&Params::default()).weight(),
         )
     }
 

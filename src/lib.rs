@@ -12,6 +12,7 @@ pub mod csv;
 pub mod deck;
 pub mod dynamics;
 pub mod fit;
+pub mod footfall;
 pub mod gait;
 pub mod gait_solve;
 pub mod integrate;

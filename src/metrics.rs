@@ -309,28 +309,63 @@ pub struct StanceMetrics {
 /// Metrics of one stance of `series` (see the module's definitions).
 pub fn stance_metrics(series: &ForceSeries, stance: Stance, body_weight: f64) -> StanceMetrics {
     let f = &series.foot(stance.foot).force[stance.first..=stance.last];
-    let g = body_weight;
-    let n = f.len();
-    let mid = n / 2;
-    let argmax = |r: std::ops::Range<usize>| {
-        r.max_by(|&a, &b| f[a][2].total_cmp(&f[b][2]))
-            .expect("a stance has a sample")
-    };
-    let i1 = argmax(0..(mid + 1).min(n));
-    let i2 = argmax(mid..n);
-    let valley = (i1.min(i2)..=i1.max(i2))
-        .map(|i| f[i][2])
-        .fold(f64::INFINITY, f64::min);
-    let fold = |k: usize, init: f64, op: fn(f64, f64) -> f64| f.iter().map(|v| v[k]).fold(init, op);
+    let shape = Footfall::of(f, series.dt, body_weight);
     StanceMetrics {
         stance,
-        duration: stance.duration(series.dt),
-        vertical_peaks: (f[i1][2] / g, f[i2][2] / g),
-        valley: valley / g,
-        braking: fold(0, f64::INFINITY, f64::min) / g,
-        propulsion: fold(0, f64::NEG_INFINITY, f64::max) / g,
-        lateral_peak: f.iter().map(|v| v[1].abs()).fold(0.0, f64::max) / g,
-        lateral_mean: f.iter().map(|v| v[1]).sum::<f64>() / n as f64 / g,
+        duration: shape.duration,
+        vertical_peaks: shape.vertical_peaks,
+        valley: shape.valley,
+        braking: shape.braking,
+        propulsion: shape.propulsion,
+        lateral_peak: shape.lateral_peak,
+        lateral_mean: shape.lateral_mean,
+    }
+}
+
+/// The shape of one footfall's force (the module's per-stance definitions), forces in
+/// body weights: what [`StanceMetrics`] reports of a stance within a record, for a
+/// stance on its own (a force plate's single footfall, the model's stance).
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Footfall {
+    /// Stance time, s: samples × dt.
+    pub duration: f64,
+    pub vertical_peaks: (f64, f64),
+    pub valley: f64,
+    pub braking: f64,
+    pub propulsion: f64,
+    pub lateral_peak: f64,
+    pub lateral_mean: f64,
+}
+
+impl Footfall {
+    /// The shape of the force `f` (N, on the walker) sampled every `dt` over one
+    /// stance, in body weights of `body_weight` (N).
+    pub fn of(f: &[[f64; 3]], dt: f64, body_weight: f64) -> Footfall {
+        let g = body_weight;
+        let n = f.len();
+        if n == 0 {
+            return Footfall::default();
+        }
+        let mid = n / 2;
+        let argmax = |r: std::ops::Range<usize>| {
+            r.max_by(|&a, &b| f[a][2].total_cmp(&f[b][2]))
+                .expect("a stance has a sample")
+        };
+        let i1 = argmax(0..(mid + 1).min(n));
+        let i2 = argmax(mid..n);
+        let valley = (i1.min(i2)..=i1.max(i2))
+            .map(|i| f[i][2])
+            .fold(f64::INFINITY, f64::min);
+        let fold = |k: usize, init: f64, op: fn(f64, f64) -> f64| f.iter().map(|v| v[k]).fold(init, op);
+        Footfall {
+            duration: n as f64 * dt,
+            vertical_peaks: (f[i1][2] / g, f[i2][2] / g),
+            valley: valley / g,
+            braking: fold(0, f64::INFINITY, f64::min) / g,
+            propulsion: fold(0, f64::NEG_INFINITY, f64::max) / g,
+            lateral_peak: f.iter().map(|v| v[1].abs()).fold(0.0, f64::max) / g,
+            lateral_mean: f.iter().map(|v| v[1]).sum::<f64>() / n as f64 / g,
+        }
     }
 }
 

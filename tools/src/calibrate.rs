@@ -13,7 +13,9 @@
 
 use metaheuristics_nature as mh;
 use serde::Serialize;
-use walker3d::fit::{Errors, Stance, Target};
+use walker3d::fit::{model_footfall, Errors, Stance, Target};
+use walker3d::footfall::Load;
+use walker3d::gait_solve::Effort;
 use walker3d::variables::{by_name, Access};
 use walker3d::Params;
 
@@ -94,8 +96,61 @@ pub struct Fit {
     /// its touchdown at `start` after the walk's first apex: what an FMU given the
     /// fitted parameters produces.
     pub model_stance: Option<Stance>,
+    /// The fitted model's periodic gait: what its solve determines.
+    pub gait: Option<GaitSummary>,
+    /// What the trial says: its speed (where known), step frequency and body mass.
+    pub measured: Measured,
+    /// The load of the measured footfalls and of the fitted model's, each repeated at
+    /// the trial's step frequency (`walker3d::footfall`).
+    pub measured_load: Load,
+    pub model_load: Option<Load>,
     #[serde(skip)]
     pub params: Params,
+}
+
+/// The quantities of a fitted model's periodic gait that the source paper correlates.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct GaitSummary {
+    /// Walking speed, m/s; step length and width, m.
+    pub speed: f64,
+    pub step_length: f64,
+    pub step_width: f64,
+    /// Leg length at the apex, m, and the apex angles of the paper's chart: θ0 and φ0
+    /// (rad) and their rates θ̇0, φ̇0 (rad/s) as the periodic solve determines them.
+    pub apex_length: f64,
+    pub theta0: f64,
+    pub phi0: f64,
+    pub theta_dot0: f64,
+    pub phi_dot0: f64,
+    /// The CoM's lateral offset from the stance foot at the apex, l sin θ0 sin φ0, m:
+    /// the one lateral quantity θ0 and φ0 set together (docs/model.md §7).
+    pub lateral_offset: f64,
+}
+
+impl GaitSummary {
+    pub fn of(gait: &walker3d::Gait) -> Self {
+        Self {
+            speed: gait.speed,
+            step_length: gait.step_length,
+            step_width: gait.step_width,
+            apex_length: gait.apex_length,
+            theta0: gait.theta0,
+            phi0: gait.phi0,
+            theta_dot0: gait.theta_dot0,
+            phi_dot0: gait.phi_dot0,
+            lateral_offset: gait.apex_length * gait.theta0.sin() * gait.phi0.sin(),
+        }
+    }
+}
+
+/// What a trial says of the walk.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct Measured {
+    pub speed: Option<f64>,
+    pub step_frequency: f64,
+    /// speed / step frequency, m, where the speed is known.
+    pub step_length: Option<f64>,
+    pub mass: f64,
 }
 
 impl Fit {
@@ -219,7 +274,11 @@ pub fn fit(
         .solve();
     let params = solver.func().params(solver.as_best_xs());
     let errors = target.errors(&params).unwrap_or_default();
-    let model_stance = walker3d::fit::model_stance(&target.fixing(&params), target.dt).ok();
+    let model = model_footfall(&target.fixing(&params), target.dt, &Effort::default()).ok();
+    let weight = target.fixing(&params).weight();
+    let model_load = model.as_ref().map(|(s, _)| s.load(target.f_step, weight));
+    let gait = model.as_ref().map(|(_, g)| GaitSummary::of(g));
+    let model_stance = model.map(|(s, _)| s);
     let parameters = walker3d::variables::VARIABLES
         .iter()
         .filter_map(|v| match v.access {
@@ -236,6 +295,15 @@ pub fn fit(
         evaluations: search.population * (search.generations as usize + 1),
         search: *search,
         model_stance,
+        gait,
+        measured: Measured {
+            speed: target.speed,
+            step_frequency: target.f_step,
+            step_length: target.speed.map(|v| v / target.f_step),
+            mass: target.mass,
+        },
+        measured_load: target.measured_load(),
+        model_load,
         params,
     }
 }
