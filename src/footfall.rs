@@ -123,7 +123,7 @@ mod tests {
             for (k, foot, shape) in [(0, &mut series.left, &left), (1, &mut series.right, &right)] {
                 // Foot k touches down at samples (2m + k)·step + 1.
                 let since = (j as i64 - 1 - k * step as i64).rem_euclid(2 * step as i64) as usize;
-                let on = since < length && j >= 1 + k as usize * step;
+                let on = since < length && j > k as usize * step;
                 foot.contact.push(on);
                 foot.force.push(if on { shape[since] } else { [0.0; 3] });
             }
