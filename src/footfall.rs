@@ -9,11 +9,15 @@
 //! With step period T = 1/f, the left footfall L(t) (t from its touchdown) starting at
 //! 0 and the right R(t) at T, repeated every gait cycle 2T, the total force is
 //!
-//!     F(t) = Σ_n [L(t − 2nT) + R(t − T − 2nT)].
+//! ```text
+//! F(t) = Σ_n [L(t − 2nT) + R(t − T − 2nT)].
+//! ```
 //!
 //! Its Fourier coefficient at ν_j = j / (2T) is
 //!
-//!     c_j = (1 / 2T) [L̂(ν_j) + e^(−2πi ν_j T) R̂(ν_j)],   X̂(ν) = ∫ X(t) e^(−2πi ν t) dt,
+//! ```text
+//! c_j = (1 / 2T) [L̂(ν_j) + e^(−2πi ν_j T) R̂(ν_j)],   X̂(ν) = ∫ X(t) e^(−2πi ν t) dt,
+//! ```
 //!
 //! the integrals over each footfall (a stance longer than a cycle wraps, which the sum
 //! over n does for it). The load factor of a sine at ν_j is α = 2|c_j| / G, the

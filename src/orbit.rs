@@ -297,6 +297,11 @@ pub fn solve(
     let mut x = spec.pack(guess.0, guess.1);
     let (mut r, mut hc) = spec.residual(k, &x, settings)?;
     const MAX_ITER: usize = 40;
+    // The Jacobian is kept while its steps converge fast (a chord step costs one half
+    // cycle where a new Jacobian costs n + 1): it is renewed when a step failed to
+    // shrink the residual by REUSE_RATE.
+    const REUSE_RATE: f64 = 0.3;
+    let mut jacobian: Option<DMatrix<f64>> = None;
     for iteration in 0..MAX_ITER {
         let norm = r.amax();
         if norm < tol {
@@ -309,15 +314,23 @@ pub fn solve(
                 iterations: iteration,
             });
         }
-        let mut jac = DMatrix::zeros(r.len(), n);
-        for j in 0..n {
-            let delta = 1e-7 * x[j].abs().max(0.1);
-            let mut xp = x.clone();
-            xp[j] += delta;
-            let (rp, _) = spec.residual(k, &xp, settings)?;
-            jac.set_column(j, &((rp - &r) / delta));
-        }
+        let fresh = jacobian.is_none();
+        let jac = match jacobian.take() {
+            Some(j) => j,
+            None => {
+                let mut jac = DMatrix::zeros(r.len(), n);
+                for j in 0..n {
+                    let delta = 1e-7 * x[j].abs().max(0.1);
+                    let mut xp = x.clone();
+                    xp[j] += delta;
+                    let (rp, _) = spec.residual(k, &xp, settings)?;
+                    jac.set_column(j, &((rp - &r) / delta));
+                }
+                jac
+            }
+        };
         let step = jac
+            .clone()
             .svd(true, true)
             .solve(&(-&r), 1e-12)
             .map_err(|e| GaitError::Sequence(format!("singular Jacobian: {e}")))?;
@@ -335,9 +348,14 @@ pub fn solve(
                     break;
                 }
             }
+            if !fresh {
+                break;
+            }
             scale *= 0.5;
         }
-        if !accepted {
+        if accepted && scale == 1.0 && r.amax() < REUSE_RATE * norm {
+            jacobian = Some(jac);
+        } else if !accepted && fresh {
             return Err(GaitError::NoConvergence {
                 residual: norm,
                 iterations: iteration,

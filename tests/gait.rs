@@ -112,8 +112,11 @@ fn walker_started_off_the_orbit_returns_to_it() {
     );
     // measured 2.2e-2: the +2 % of the forward speed
     assert!(deviation[0] > 2e-2, "the start is off the orbit");
-    // Shrinks every few steps: each deviation is below the one five steps earlier.
-    for i in 5..50 {
+    // Shrinks every few steps: each deviation is below the one five steps earlier,
+    // until the floor of the orbit's solve and the integration (about 1e-11 from step
+    // 30 on, where successive deviations are round-off and not ordered).
+    let floor = 1e-9;
+    for i in (5..50).filter(|&i| deviation[i - 5] > floor) {
         assert!(
             deviation[i] < deviation[i - 5],
             "deviation grew from step {} to {i}",
