@@ -21,7 +21,8 @@ use crate::footfall::Load;
 use crate::gait::Control;
 use crate::gait_solve::{Effort, Gait};
 use crate::measured::schreiber::Trial;
-use crate::metrics::Foot;
+use crate::measured::MeasuredWalk;
+use crate::metrics::{self, Foot, GaitMetrics, MetricsError};
 use crate::orbit::Apex;
 use crate::params::{Params, Placement, Tolerances};
 use crate::walker::{Walker, WalkerError};
@@ -256,6 +257,33 @@ impl Target {
         }
     }
 
+    /// A measured walk: its complete stances, the body mass (the walk's estimate,
+    /// weight / g, unless `mass` is given) and its step frequency (successive
+    /// touchdowns, `crate::metrics`).
+    pub fn of_walk(name: &str, walk: &MeasuredWalk, mass: Option<f64>) -> Result<Self, MetricsError> {
+        let series = &walk.series;
+        let g = Params::default().g;
+        let mass = mass.unwrap_or(walk.body_weight / g);
+        let f_step = GaitMetrics::compute(series, mass * g)?.step_frequency;
+        let stances: Vec<(Foot, Stance)> = metrics::stances(series)
+            .into_iter()
+            .filter(|s| s.complete)
+            .map(|s| {
+                let force = series.foot(s.foot).force[s.first..=s.last].to_vec();
+                let start = series.time(s.first);
+                (
+                    s.foot,
+                    Stance {
+                        start,
+                        dt: series.dt,
+                        force,
+                    },
+                )
+            })
+            .collect();
+        Ok(Self::new(name, mass, f_step, series.dt, stances))
+    }
+
     /// The measured load: the first stance of each foot repeated at the step
     /// frequency (`crate::footfall`); a foot without a stance counts as none.
     pub fn measured_load(&self) -> Load {
@@ -336,5 +364,56 @@ mod tests {
             assert!(e.whole[axis] > 1e-3 && e.whole[axis] < 0.3, "{e:?}");
         }
         assert!(e.whole[2] > e.whole[1], "{e:?}");
+    }
+
+    #[test]
+    fn a_model_walk_read_as_a_table_is_a_target_its_own_parameters_fit_best() {
+        use crate::measured::plain::ForceUnit;
+        use crate::measured::ForceRecord;
+        let truth = Params {
+            m: 68.0,
+            k: 21_000.0,
+            f_step: 1.9,
+            ..Params::default()
+        };
+        let mut walker = Walker::new(truth).unwrap();
+        let mut text = String::from("time,Fx_left,Fy_left,Fz_left,Fx_right,Fy_right,Fz_right\n");
+        for i in 0..4000 {
+            let o = walker.advance(1e-3, &DeckInput::default()).unwrap();
+            let (l, r) = (o.left.grf, o.right.grf);
+            text += &format!(
+                "{},{},{},{},{},{},{}\n",
+                i as f64 * 1e-3,
+                l.x,
+                l.y,
+                l.z,
+                r.x,
+                r.y,
+                r.z
+            );
+        }
+        let walk = ForceRecord::parse_table(&text, "walk", ForceUnit::Newtons)
+            .unwrap()
+            .walk(&[1, 2])
+            .unwrap();
+        let target = Target::of_walk("walk", &walk, None).unwrap();
+        println!(
+            "f_step {} mass {} stances {}",
+            target.f_step,
+            target.mass,
+            target.stances.len()
+        );
+        // Measured: f_step 1.9000 Hz from 14 touchdowns, mass 68.00 kg from the mean
+        // vertical force over whole strides, 6 complete stances.
+        assert!((target.f_step - 1.9).abs() < 2e-3, "f_step {}", target.f_step);
+        assert!((target.mass - 68.0).abs() < 0.2, "mass {}", target.mass);
+        assert!(target.stances.len() >= 5, "{} stances", target.stances.len());
+        let own = target.errors(&truth).unwrap();
+        let softer = target.errors(&Params { k: 19_000.0, ..truth }).unwrap();
+        println!("own {own:?}\nsofter {softer:?}");
+        // Measured: 0.0044 BW vertically at the truth (the stances start at the first
+        // sample above 20 N, a few ms after the model's touchdown), 0.067 with k 10 % off.
+        assert!(own.whole[2] < 0.01, "{own:?}");
+        assert!(softer.whole[2] > 5.0 * own.whole[2], "{softer:?}");
     }
 }
