@@ -49,10 +49,10 @@ bash walk.sh --duration 1 --set k=22000 --set f_step=2 --out "$TARGET/walk-ci-se
 cargo run --release -q -p walker3d_tools -- walk --duration 1 --set k=22000 --set f_step=2 --out "$TARGET/walk-ci-set-native" >/dev/null
 cmp "$TARGET/walk-ci-set/forces.csv" "$TARGET/walk-ci-set-native/forces.csv"
 VENV="$TARGET/venv"
-if ! "$VENV/bin/python" -c "import fmpy, pytest" 2>/dev/null; then
+if ! "$VENV/bin/python" -c "import fmpy, pytest, scipy" 2>/dev/null; then
     python3 -m venv "$VENV"
     "$VENV/bin/python" -m pip install --quiet --upgrade pip
-    "$VENV/bin/python" -m pip install --quiet "fmpy==0.3.32" "pytest==8.*"
+    "$VENV/bin/python" -m pip install --quiet "fmpy==0.3.32" "pytest==8.*" "scipy==1.*"
 fi
 echo "== 10 000 FMI 2.0 and FMI 3.0 instances under valgrind (no leak, no invalid access)"
 if ! command -v valgrind >/dev/null; then

@@ -11,6 +11,7 @@
 //! parameters fitted are named as the FMU's variables and set through the variable
 //! table; the body mass and the step frequency are the trial's.
 
+use argmin::core::State;
 use metaheuristics_nature as mh;
 use serde::Serialize;
 use walker3d::fit::{model_footfall, Errors, Stance, Target};
@@ -56,25 +57,61 @@ impl Fitness {
     }
 }
 
+/// The global search method.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub enum Method {
+    /// The paper's genetic algorithm (`crate::ga`: elitism, tournaments, arithmetic
+    /// crossover, uniform mutation at the given rate).
+    Ga,
+    /// `metaheuristics-nature`'s real-coded GA (crossover 0.95, the given mutation
+    /// rate; three children a pair, the better two kept).
+    Rga,
+    /// Differential evolution (Storn & Price 1997; the crate's default strategy and
+    /// factors), on the same population and generations.
+    De,
+}
+
 /// How a fit searches.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Search {
+    pub method: Method,
     pub population: usize,
     pub generations: u64,
     pub mutation: f64,
     pub seed: u64,
     pub fitness: Fitness,
+    /// Iterations of a Nelder–Mead refinement from the global search's best (none
+    /// without).
+    pub refine: Option<u64>,
 }
 
-impl Default for Search {
-    /// The paper's genetic algorithm on the vertical force.
-    fn default() -> Self {
+impl Search {
+    /// The paper's genetic algorithm on the vertical force, alone.
+    pub const fn paper() -> Self {
         Self {
+            method: Method::Ga,
             population: 100,
             generations: 50,
             mutation: 0.01,
             seed: 1,
             fitness: Fitness::Vertical,
+            refine: None,
+        }
+    }
+}
+
+/// Nelder–Mead iterations after the GA by default: on a synthetic trial the paper's GA
+/// alone ends 3 % off the known stiffness (RMSE 0.0085 BW for noise of 0.005), and
+/// 300 iterations take it to the noise level (docs/validation.md).
+pub const REFINE: u64 = 300;
+
+impl Default for Search {
+    /// The paper's genetic algorithm on the vertical force, refined by [`REFINE`]
+    /// Nelder–Mead iterations.
+    fn default() -> Self {
+        Self {
+            refine: Some(REFINE),
+            ..Self::paper()
         }
     }
 }
@@ -202,6 +239,8 @@ struct Objective<'a> {
     bounds: Vec<[f64; 2]>,
     fields: Vec<fn(&mut Params) -> &mut f64>,
     fitness: Fitness,
+    /// Candidates scored so far.
+    evaluations: &'a std::sync::atomic::AtomicUsize,
 }
 
 impl Objective<'_> {
@@ -214,6 +253,67 @@ impl Objective<'_> {
     }
 }
 
+impl Objective<'_> {
+    fn score(&self, x: &[f64]) -> f64 {
+        self.evaluations
+            .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        match self.target.errors(&self.params(x)) {
+            Ok(e) => self.fitness.of(&e),
+            Err(_) => PENALTY,
+        }
+    }
+
+    /// `x` moved into the bounds.
+    fn clamped(&self, x: &[f64]) -> Vec<f64> {
+        x.iter()
+            .zip(&self.bounds)
+            .map(|(v, [lo, hi])| v.clamp(*lo, *hi))
+            .collect()
+    }
+}
+
+/// Nelder–Mead's view of the fitness: parameters clamped into the bounds (the fitness
+/// is flat outside them, so the simplex comes back in).
+struct Clamped<'a, 'b>(&'b Objective<'a>);
+
+impl argmin::core::CostFunction for Clamped<'_, '_> {
+    type Param = Vec<f64>;
+    type Output = f64;
+    fn cost(&self, x: &Vec<f64>) -> Result<f64, argmin::core::Error> {
+        Ok(self.0.score(&self.0.clamped(x)))
+    }
+}
+
+/// Refines `start` by Nelder–Mead for `iterations`, from a simplex of steps of 5 % of
+/// each bound's width (inward at a bound); returns the best point and its fitness.
+fn refine(objective: &Objective, start: &[f64], start_fitness: f64, iterations: u64) -> (Vec<f64>, f64) {
+    let mut simplex = vec![start.to_vec()];
+    for (i, [lo, hi]) in objective.bounds.iter().enumerate() {
+        let mut vertex = start.to_vec();
+        let step = 0.05 * (hi - lo);
+        vertex[i] = if start[i] + step <= *hi {
+            start[i] + step
+        } else {
+            start[i] - step
+        };
+        simplex.push(vertex);
+    }
+    let solver = argmin::solver::neldermead::NelderMead::new(simplex);
+    let result = argmin::core::Executor::new(Clamped(objective), solver)
+        .configure(|state| state.max_iters(iterations))
+        .run();
+    match result {
+        Ok(r) => {
+            let state = r.state();
+            match (state.get_best_param(), state.get_best_cost()) {
+                (Some(x), cost) if cost < start_fitness => (objective.clamped(x), cost),
+                _ => (start.to_vec(), start_fitness),
+            }
+        }
+        Err(_) => (start.to_vec(), start_fitness),
+    }
+}
+
 impl mh::Bounded for Objective<'_> {
     fn bound(&self) -> &[[f64; 2]] {
         &self.bounds
@@ -223,10 +323,7 @@ impl mh::Bounded for Objective<'_> {
 impl mh::ObjFunc for Objective<'_> {
     type Ys = f64;
     fn fitness(&self, x: &[f64]) -> f64 {
-        match self.target.errors(&self.params(x)) {
-            Ok(e) => self.fitness.of(&e),
-            Err(_) => PENALTY,
-        }
+        self.score(x)
     }
 }
 
@@ -258,21 +355,62 @@ pub fn fit(
         fitted.len(),
         "every fitted parameter is one of FITTED"
     );
+    let evaluations = std::sync::atomic::AtomicUsize::new(0);
     let objective = Objective {
         target,
         base: *base,
         bounds: chosen.iter().map(|(_, b)| *b).collect(),
         fields: chosen.iter().map(|(n, _)| field(n)).collect(),
         fitness: search.fitness,
+        evaluations: &evaluations,
     };
     let generations = search.generations;
-    let solver = mh::Solver::build(mh::Rga::default().mutate(search.mutation), objective)
-        .pop_num(search.population)
-        .seed(search.seed)
-        .task(|ctx| ctx.gen >= generations)
-        .callback(|ctx| progress(ctx.gen))
-        .solve();
-    let params = solver.func().params(solver.as_best_xs());
+    let (best, global_fitness) = match search.method {
+        Method::Ga => {
+            let ga = crate::ga::PaperGa {
+                mutation: search.mutation,
+                ..Default::default()
+            };
+            let s = mh::Solver::build(ga, objective)
+                .pop_num(search.population)
+                .seed(search.seed)
+                .task(|ctx| ctx.gen >= generations)
+                .callback(|ctx| progress(ctx.gen))
+                .solve();
+            (s.as_best_xs().to_vec(), *s.as_best_fit())
+        }
+        Method::Rga => {
+            let s = mh::Solver::build(mh::Rga::default().mutate(search.mutation), objective)
+                .pop_num(search.population)
+                .seed(search.seed)
+                .task(|ctx| ctx.gen >= generations)
+                .callback(|ctx| progress(ctx.gen))
+                .solve();
+            (s.as_best_xs().to_vec(), *s.as_best_fit())
+        }
+        Method::De => {
+            let s = mh::Solver::build(mh::De::default(), objective)
+                .pop_num(search.population)
+                .seed(search.seed)
+                .task(|ctx| ctx.gen >= generations)
+                .callback(|ctx| progress(ctx.gen))
+                .solve();
+            (s.as_best_xs().to_vec(), *s.as_best_fit())
+        }
+    };
+    let objective = Objective {
+        target,
+        base: *base,
+        bounds: chosen.iter().map(|(_, b)| *b).collect(),
+        fields: chosen.iter().map(|(n, _)| field(n)).collect(),
+        fitness: search.fitness,
+        evaluations: &evaluations,
+    };
+    let (best, fitness) = match search.refine {
+        Some(iterations) => refine(&objective, &best, global_fitness, iterations),
+        None => (best, global_fitness),
+    };
+    let params = objective.params(&best);
     let errors = target.errors(&params).unwrap_or_default();
     let model = model_footfall(&target.fixing(&params), target.dt, &Effort::default()).ok();
     let weight = target.fixing(&params).weight();
@@ -289,10 +427,10 @@ pub fn fit(
     Fit {
         trial: target.name.clone(),
         parameters,
-        fitness: *solver.as_best_fit(),
+        fitness,
         rmse: errors.whole,
         rmse_after_transient: errors.after_transient,
-        evaluations: search.population * (search.generations as usize + 1),
+        evaluations: evaluations.load(std::sync::atomic::Ordering::Relaxed),
         search: *search,
         model_stance,
         gait,
@@ -314,11 +452,10 @@ mod tests {
     use walker3d::fit::model_stance;
     use walker3d::metrics::Foot;
 
-    /// Forces made by the model with known parameters plus noise like a force plate's
-    /// (white, 0.005 BW), fitted back: the known parameters are recovered and the
-    /// vertical RMSE is at the noise level.
-    #[test]
-    fn identification_recovers_known_parameters_from_noisy_model_forces() {
+    /// Forces made by the model with known parameters (k 24 000 N/m, zeta 0.06, alpha0
+    /// 0.36 rad at 70 kg and 1.9 Hz) plus noise like a force plate's (white, 0.005 BW):
+    /// the known parameters and the target.
+    fn synthetic_trial() -> (Params, Target) {
         let truth = Params {
             m: 70.0,
             k: 24_000.0,
@@ -353,6 +490,15 @@ mod tests {
             dt,
             vec![(Foot::Left, left), (Foot::Right, right)],
         );
+        (truth, target)
+    }
+
+    /// The synthetic trial fitted back with the default search (the paper's GA, here
+    /// smaller, and the Nelder–Mead refinement): the known parameters are recovered and
+    /// the vertical RMSE is at the noise level.
+    #[test]
+    fn identification_recovers_known_parameters_from_noisy_model_forces() {
+        let (truth, target) = synthetic_trial();
         let search = Search {
             population: 40,
             generations: 30,
@@ -374,5 +520,21 @@ mod tests {
             "vertical RMSE {} against noise of 0.005",
             fit.rmse[2]
         );
+    }
+
+    /// The paper's GA alone (population 100, 50 generations, no refinement) on the
+    /// same synthetic trial: near the truth, not at it.
+    #[test]
+    fn the_papers_genetic_algorithm_alone_comes_near_the_known_parameters() {
+        let (truth, target) = synthetic_trial();
+        let fit = fit(&target, &truth, &Search::paper(), &["k", "zeta", "alpha0"], |_| {});
+        let p = fit.params;
+        println!("GA alone: k {} zeta {} alpha0 {} RMSE z {}", p.k, p.zeta, p.alpha0, fit.rmse[2]);
+        // Measured: k 23 303 N/m (−2.9 %), zeta 0.0624, alpha0 0.3664 rad, RMSE 0.0085 BW
+        // with 4 900 candidates.
+        assert!((p.k - truth.k).abs() < 0.08 * truth.k, "k {}", p.k);
+        assert!((p.alpha0 - truth.alpha0).abs() < 0.02, "alpha0 {}", p.alpha0);
+        assert!(fit.rmse[2] < 0.015, "vertical RMSE {}", fit.rmse[2]);
+        assert!(fit.evaluations <= 100 + 50 * 98, "{} candidates", fit.evaluations);
     }
 }

@@ -3,6 +3,9 @@
 //! summary. The physics is the `walker3d` crate's, through its public API.
 
 pub mod calibrate;
+pub mod correlate;
+pub mod ga;
 pub mod options;
 pub mod plot;
+pub mod report;
 pub mod summary;

@@ -8,11 +8,13 @@ use std::path::PathBuf;
 
 use clap::{Parser, Subcommand};
 use walker3d::fit::Target;
+use walker3d::measured::plain::ForceUnit;
 use walker3d::measured::schreiber::{dataset_path, read_dataset, read_trial};
+use walker3d::measured::{walk1_path, ForceRecord, WALK1_PLATES};
 use walker3d::{csv, Outputs, Params, Tolerances, Walker};
-use walker3d_tools::calibrate::{self, Fitness, Search};
+use walker3d_tools::calibrate::{self, Fitness, Method, Search};
 use walker3d_tools::options::{variables_help, RunOptions};
-use walker3d_tools::{plot, summary};
+use walker3d_tools::{plot, report, summary};
 
 /// The 3D spring-damper pedestrian model: walks, and the studies built on it.
 #[derive(Parser, Debug)]
@@ -30,6 +32,9 @@ enum Command {
     /// Identify a measured trial's parameters with the paper's genetic algorithm (every
     /// trial of the dataset without --trial), writing the fits as JSON.
     Fit(FitOptions),
+    /// Pearson correlations (r and p) between the fitted trials' quantities in a fits.json,
+    /// as CSV, a table, a heat map and a scatter-plot matrix (the paper's Figures 11 and 12).
+    Correlate(walker3d_tools::correlate::CorrelateOptions),
 }
 
 #[derive(clap::Args, Debug)]
@@ -37,9 +42,21 @@ struct FitOptions {
     /// The dataset folder (Schreiber & Moissenet 2019, OpenSim conversion).
     #[arg(long, default_value_os_t = dataset_path())]
     data: PathBuf,
-    /// One trial of it, e.g. 2014004_C4_02 (all of them without).
+    /// One trial of it, e.g. 2014004_C4_02, or `walk1` for BMClab's walk (without
+    /// --trial or --table: the dataset's 24 trials and walk1).
     #[arg(long)]
     trial: Option<String>,
+    /// A plain CSV table of each foot's force to fit instead (time, then Fx_left …
+    /// Fz_right; `walker3d::measured::plain`).
+    #[arg(long, conflicts_with = "trial")]
+    table: Option<PathBuf>,
+    /// The table's force unit: newtons, or body weights of --mass.
+    #[arg(long, value_parser = ["N", "BW"], default_value = "N", requires = "table")]
+    unit: String,
+    /// Body mass of the table's walker, kg (estimated from the force without it, for a
+    /// table in newtons).
+    #[arg(long)]
+    mass: Option<f64>,
     /// Fit all three axes, weighted by --weights (the default: on the 24 trials it halves
     /// the fore-aft error at the same vertical error, docs/validation.md), or the
     /// vertical force alone (the paper's fitness).
@@ -48,6 +65,14 @@ struct FitOptions {
     /// Weights of the fore-aft, lateral and vertical RMSE in the three-axis fitness.
     #[arg(long, value_delimiter = ',', num_args = 3, default_values_t = [1.0, 1.0, 1.0])]
     weights: Vec<f64>,
+    /// The global search: the paper's genetic algorithm, the `metaheuristics-nature`
+    /// crate's real-coded GA, or differential evolution.
+    #[arg(long, value_parser = ["ga", "rga", "de"], default_value = "ga")]
+    method: String,
+    /// Refine the global search's best by this many Nelder–Mead iterations (0: none,
+    /// the paper's GA alone).
+    #[arg(long, default_value_t = calibrate::REFINE)]
+    refine: u64,
     /// Population of the genetic algorithm.
     #[arg(long, default_value_t = Search::default().population)]
     population: usize,
@@ -69,15 +94,43 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     match Cli::parse().command {
         Command::Walk(run) => walk(&run),
         Command::Fit(options) => fit(&options),
+        Command::Correlate(options) => walker3d_tools::correlate::run(&options),
     }
 }
 
 fn fit(o: &FitOptions) -> Result<(), Box<dyn std::error::Error>> {
-    let trials = match &o.trial {
-        Some(name) => vec![read_trial(&o.data, name)?],
-        None => read_dataset(&o.data)?,
+    let walk1 = || -> Result<Target, Box<dyn std::error::Error>> {
+        let walk = ForceRecord::read(walk1_path())?.walk(&WALK1_PLATES)?;
+        Ok(Target::of_walk("walk1", &walk, None)?)
+    };
+    let targets: Vec<Target> = match (&o.trial, &o.table) {
+        (Some(name), _) if name == "walk1" => vec![walk1()?],
+        (Some(name), _) => vec![Target::of_trial(&read_trial(&o.data, name)?)],
+        (None, Some(path)) => {
+            let unit = match (o.unit.as_str(), o.mass) {
+                ("BW", Some(m)) => ForceUnit::BodyWeights(m * Params::default().g),
+                ("BW", None) => return Err("a table in body weights needs --mass".into()),
+                _ => ForceUnit::Newtons,
+            };
+            let walk = ForceRecord::read_table(path, unit)?.walk(&[1, 2])?;
+            let name = path
+                .file_stem()
+                .map_or("table".into(), |s| s.to_string_lossy().into_owned());
+            vec![Target::of_walk(&name, &walk, o.mass)?]
+        }
+        (None, None) => {
+            let mut all: Vec<Target> = read_dataset(&o.data)?.iter().map(Target::of_trial).collect();
+            all.push(walk1()?);
+            all
+        }
     };
     let search = Search {
+        method: match o.method.as_str() {
+            "de" => Method::De,
+            "rga" => Method::Rga,
+            _ => Method::Ga,
+        },
+        refine: (o.refine > 0).then_some(o.refine),
         population: o.population,
         generations: o.generations,
         mutation: o.mutation,
@@ -87,27 +140,26 @@ fn fit(o: &FitOptions) -> Result<(), Box<dyn std::error::Error>> {
             _ => Fitness::ThreeAxis([o.weights[0], o.weights[1], o.weights[2]]),
         },
     };
-    let bar = indicatif::ProgressBar::new(trials.len() as u64 * o.generations);
+    let bar = indicatif::ProgressBar::new(targets.len() as u64 * o.generations);
     bar.set_style(
         indicatif::ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} generations {msg}")
             .expect("a valid template"),
     );
     let clock = Instant::now();
     let mut fits = Vec::new();
-    for (i, trial) in trials.iter().enumerate() {
-        bar.set_message(trial.name.clone());
-        let target = Target::of_trial(trial);
+    for (i, target) in targets.iter().enumerate() {
+        bar.set_message(target.name.clone());
         let done = i as u64 * o.generations;
         let fitted = calibrate::all_fitted();
-        let fit = calibrate::fit(&target, &Params::default(), &search, &fitted, |g| {
+        let fit = calibrate::fit(target, &Params::default(), &search, &fitted, |g| {
             bar.set_position(done + g)
         });
         if let Some(model) = &fit.model_stance {
             let title = format!(
                 "{}: measured against fitted (k {:.0} N/m, zeta {:.3}, alpha0 {:.3} rad), RMSE z {:.3} BW",
-                trial.name, fit.params.k, fit.params.zeta, fit.params.alpha0, fit.rmse[2]
+                target.name, fit.params.k, fit.params.zeta, fit.params.alpha0, fit.rmse[2]
             );
-            let png = o.out.join(format!("{}.png", trial.name));
+            let png = o.out.join(format!("{}.png", target.name));
             plot::plot_fit(&png, &target.stances, model, fit.params.weight(), &title)?;
         }
         fits.push(fit);
@@ -147,11 +199,26 @@ fn fit(o: &FitOptions) -> Result<(), Box<dyn std::error::Error>> {
     for f in &fits {
         std::fs::write(o.out.join(format!("{}.ssv", f.trial)), f.ssv())?;
     }
+    std::fs::write(o.out.join("loads.md"), report::loads_table(&fits))?;
+    report::plot_loads(
+        &o.out.join("loads.png"),
+        &fits,
+        &format!(
+            "Fitted model against measurement, {} trials (fitness {})",
+            fits.len(),
+            o.fitness
+        ),
+    )?;
     println!(
-        "wrote {} and, per trial, a parameter-values file (.ssv) and a plot of the fit (.png)",
+        "wrote {}, the loads against the measured ones (loads.md, loads.png) and, per trial, a parameter-values file (.ssv) and a plot of the fit (.png)",
         path.display()
     );
-    println!("Data: Schreiber & Moissenet (2019), Scientific Data 6: 111, doi:10.1038/s41597-019-0124-4, CC-BY-4.0.");
+    if targets.iter().any(|t| t.name != "walk1" && t.speed.is_some()) {
+        println!("Data: Schreiber & Moissenet (2019), Scientific Data 6: 111, doi:10.1038/s41597-019-0124-4, CC-BY-4.0.");
+    }
+    if targets.iter().any(|t| t.name == "walk1") {
+        println!("Data: BMClab walk1 (Marcos Duarte, Laboratory of Biomechanics and Motor Control, UFABC), CC-BY-4.0.");
+    }
     Ok(())
 }
 

@@ -7,7 +7,7 @@ use plotters::prelude::*;
 use walker3d::csv::{column, row, Row};
 use walker3d::Outputs;
 
-fn register_font() {
+pub(crate) fn register_font() {
     use std::sync::Once;
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
