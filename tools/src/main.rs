@@ -32,6 +32,9 @@ enum Command {
     /// Identify a measured trial's parameters with the paper's genetic algorithm (every
     /// trial of the dataset without --trial), writing the fits as JSON.
     Fit(FitOptions),
+    /// Sweep one or two model parameters over a range: the model's footfall and load at
+    /// each value (CSV, table and figures), the source paper's parametric studies.
+    Sweep(walker3d_tools::sweep::SweepOptions),
     /// Pearson correlations (r and p) between the fitted trials' quantities in a fits.json,
     /// as CSV, a table, a heat map and a scatter-plot matrix (the paper's Figures 11 and 12).
     Correlate(walker3d_tools::correlate::CorrelateOptions),
@@ -42,10 +45,10 @@ struct FitOptions {
     /// The dataset folder (Schreiber & Moissenet 2019, OpenSim conversion).
     #[arg(long, default_value_os_t = dataset_path())]
     data: PathBuf,
-    /// One trial of it, e.g. 2014004_C4_02, or `walk1` for BMClab's walk (without
-    /// --trial or --table: the dataset's 24 trials and walk1).
-    #[arg(long)]
-    trial: Option<String>,
+    /// Trials of it, e.g. 2014004_C4_02 (several: comma-separated), or `walk1` for
+    /// BMClab's walk (without --trial or --table: the dataset's 24 trials and walk1).
+    #[arg(long, value_delimiter = ',')]
+    trial: Option<Vec<String>>,
     /// A plain CSV table of each foot's force to fit instead (time, then Fx_left …
     /// Fz_right; `walker3d::measured::plain`).
     #[arg(long, conflicts_with = "trial")]
@@ -94,6 +97,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     match Cli::parse().command {
         Command::Walk(run) => walk(&run),
         Command::Fit(options) => fit(&options),
+        Command::Sweep(options) => walker3d_tools::sweep::run(&options),
         Command::Correlate(options) => walker3d_tools::correlate::run(&options),
     }
 }
@@ -104,8 +108,13 @@ fn fit(o: &FitOptions) -> Result<(), Box<dyn std::error::Error>> {
         Ok(Target::of_walk("walk1", &walk, None)?)
     };
     let targets: Vec<Target> = match (&o.trial, &o.table) {
-        (Some(name), _) if name == "walk1" => vec![walk1()?],
-        (Some(name), _) => vec![Target::of_trial(&read_trial(&o.data, name)?)],
+        (Some(names), _) => names
+            .iter()
+            .map(|name| match name.as_str() {
+                "walk1" => walk1(),
+                _ => Ok(Target::of_trial(&read_trial(&o.data, name)?)),
+            })
+            .collect::<Result<_, _>>()?,
         (None, Some(path)) => {
             let unit = match (o.unit.as_str(), o.mass) {
                 ("BW", Some(m)) => ForceUnit::BodyWeights(m * Params::default().g),
