@@ -598,73 +598,72 @@ fn plot_heatmap(
     let (left, top, bar) = (150, 70, 110);
     let width = (left + count * cell + bar) as u32;
     let height = (top + count * cell + 110) as u32;
-    let root = BitMapBackend::new(path, (width, height)).into_drawing_area();
-    root.fill(&WHITE)?;
-    root.draw_text(
-        "Pearson r between the fitted trials' quantities (* p < 0.05)",
-        &centred(22),
-        ((width / 2) as i32, 28),
-    )?;
-    for (a, row) in matrix.iter().enumerate() {
-        let y = top + a as i32 * cell;
+    crate::plot::render_png(path, (width, height), |root| {
         root.draw_text(
-            qs[a].name,
-            &TextStyle::from(("sans-serif", 15).into_font()).pos(Pos::new(HPos::Right, VPos::Center)),
-            (left - 8, y + cell / 2),
+            "Pearson r between the fitted trials' quantities (* p < 0.05)",
+            &centred(22),
+            ((width / 2) as i32, 28),
         )?;
-        for (b, c) in row.iter().enumerate() {
-            let x = left + b as i32 * cell;
-            let (fill, text, dark) = match c {
-                Ok(c) => (
-                    colour(c.r),
-                    format!("{}{}", fixed(c.r, 2), if c.p < 0.05 && a != b { "*" } else { "" }),
-                    c.r.abs() > 0.6,
-                ),
-                Err(_) => (RGBColor(200, 200, 200), "undef.".to_string(), false),
-            };
-            root.draw(&Rectangle::new([(x, y), (x + cell, y + cell)], fill.filled()))?;
-            root.draw(&Rectangle::new(
-                [(x, y), (x + cell, y + cell)],
-                WHITE.stroke_width(1),
-            ))?;
-            let ink = if dark { WHITE } else { BLACK };
-            root.draw_text(&text, &centred(16).color(&ink), (x + cell / 2, y + cell / 2))?;
+        for (a, row) in matrix.iter().enumerate() {
+            let y = top + a as i32 * cell;
+            root.draw_text(
+                qs[a].name,
+                &TextStyle::from(("sans-serif", 15).into_font()).pos(Pos::new(HPos::Right, VPos::Center)),
+                (left - 8, y + cell / 2),
+            )?;
+            for (b, c) in row.iter().enumerate() {
+                let x = left + b as i32 * cell;
+                let (fill, text, dark) = match c {
+                    Ok(c) => (
+                        colour(c.r),
+                        format!("{}{}", fixed(c.r, 2), if c.p < 0.05 && a != b { "*" } else { "" }),
+                        c.r.abs() > 0.6,
+                    ),
+                    Err(_) => (RGBColor(200, 200, 200), "undef.".to_string(), false),
+                };
+                root.draw(&Rectangle::new([(x, y), (x + cell, y + cell)], fill.filled()))?;
+                root.draw(&Rectangle::new(
+                    [(x, y), (x + cell, y + cell)],
+                    WHITE.stroke_width(1),
+                ))?;
+                let ink = if dark { WHITE } else { BLACK };
+                root.draw_text(&text, &centred(16).color(&ink), (x + cell / 2, y + cell / 2))?;
+            }
         }
-    }
-    let bottom = top + count * cell;
-    for (b, q) in qs.iter().enumerate() {
-        // Names alternate between two lines so that long ones do not overlap.
-        let dy = if b % 2 == 0 { 14 } else { 34 };
-        root.draw_text(
-            q.name,
-            &centred(14),
-            (left + b as i32 * cell + cell / 2, bottom + dy),
-        )?;
-    }
-    // The colour bar, −1 at the bottom.
-    let (bx, steps) = (left + count * cell + 30, 100);
-    let span = count * cell;
-    for s in 0..steps {
-        let r = 1.0 - 2.0 * (s as f64 + 0.5) / steps as f64;
-        let y0 = top + s * span / steps;
-        let y1 = top + (s + 1) * span / steps;
-        root.draw(&Rectangle::new([(bx, y0), (bx + 24, y1)], colour(r).filled()))?;
-    }
-    root.draw(&Rectangle::new(
-        [(bx, top), (bx + 24, top + span)],
-        BLACK.stroke_width(1),
-    ))?;
-    for r in [-1.0, -0.5, 0.0, 0.5, 1.0] {
-        let y = top + ((1.0 - r) / 2.0 * span as f64) as i32;
-        root.draw_text(
-            &format!("{r:+.1}"),
-            &TextStyle::from(("sans-serif", 14).into_font()).pos(Pos::new(HPos::Left, VPos::Center)),
-            (bx + 30, y),
-        )?;
-    }
-    root.draw_text(caption, &centred(14), ((width / 2) as i32, height as i32 - 24))?;
-    root.present()?;
-    Ok(())
+        let bottom = top + count * cell;
+        for (b, q) in qs.iter().enumerate() {
+            // Names alternate between two lines so that long ones do not overlap.
+            let dy = if b % 2 == 0 { 14 } else { 34 };
+            root.draw_text(
+                q.name,
+                &centred(14),
+                (left + b as i32 * cell + cell / 2, bottom + dy),
+            )?;
+        }
+        // The colour bar, −1 at the bottom.
+        let (bx, steps) = (left + count * cell + 30, 100);
+        let span = count * cell;
+        for s in 0..steps {
+            let r = 1.0 - 2.0 * (s as f64 + 0.5) / steps as f64;
+            let y0 = top + s * span / steps;
+            let y1 = top + (s + 1) * span / steps;
+            root.draw(&Rectangle::new([(bx, y0), (bx + 24, y1)], colour(r).filled()))?;
+        }
+        root.draw(&Rectangle::new(
+            [(bx, top), (bx + 24, top + span)],
+            BLACK.stroke_width(1),
+        ))?;
+        for r in [-1.0, -0.5, 0.0, 0.5, 1.0] {
+            let y = top + ((1.0 - r) / 2.0 * span as f64) as i32;
+            root.draw_text(
+                &format!("{r:+.1}"),
+                &TextStyle::from(("sans-serif", 14).into_font()).pos(Pos::new(HPos::Left, VPos::Center)),
+                (bx + 30, y),
+            )?;
+        }
+        root.draw_text(caption, &centred(14), ((width / 2) as i32, height as i32 - 24))?;
+        Ok(())
+    })
 }
 
 /// A short tick label: three significant digits, no trailing zeros, thousands as k.
@@ -698,106 +697,105 @@ fn plot_scatter_matrix(
     let count = qs.len();
     let panel = (1130 / count as u32).clamp(100, 150);
     let side = panel * count as u32;
-    let root = BitMapBackend::new(path, (side + 20, side + 90)).into_drawing_area();
-    root.fill(&WHITE)?;
-    let (head, rest) = root.split_vertically(50);
-    head.titled(
-        "The fitted trials' quantities against each other",
-        ("sans-serif", 22),
-    )?;
-    let (grid, foot) = rest.split_vertically(side);
-    foot.draw_text(caption, &centred(14), (side as i32 / 2 + 10, 20))?;
-    let ranges: Vec<(f64, f64)> = table
-        .values
-        .iter()
-        .map(|v| {
-            let (lo, hi) = v
-                .iter()
-                .flatten()
-                .fold((f64::MAX, f64::MIN), |(a, b), x| (a.min(*x), b.max(*x)));
-            let pad = 0.08 * (hi - lo).max(1e-9 * hi.abs().max(1e-9));
-            (lo - pad, hi + pad)
-        })
-        .collect();
-    let grid = grid.margin(0, 0, 10, 10);
-    let areas = grid.split_evenly((count, count));
-    for (i, area) in areas.iter().enumerate() {
-        let (row, col) = (i / count, i % count);
-        let label_style = ("sans-serif", 11);
-        if row == col {
-            let values: Vec<f64> = table.values[row].iter().flatten().copied().collect();
-            let (lo, hi) = ranges[row];
-            let bins = 6;
-            let mut counts = vec![0u32; bins];
-            for v in &values {
-                let b = (((v - lo) / (hi - lo)) * bins as f64).floor() as usize;
-                counts[b.min(bins - 1)] += 1;
+    crate::plot::render_png(path, (side + 20, side + 90), |root| {
+        let (head, rest) = root.split_vertically(50);
+        head.titled(
+            "The fitted trials' quantities against each other",
+            ("sans-serif", 22),
+        )?;
+        let (grid, foot) = rest.split_vertically(side);
+        foot.draw_text(caption, &centred(14), (side as i32 / 2 + 10, 20))?;
+        let ranges: Vec<(f64, f64)> = table
+            .values
+            .iter()
+            .map(|v| {
+                let (lo, hi) = v
+                    .iter()
+                    .flatten()
+                    .fold((f64::MAX, f64::MIN), |(a, b), x| (a.min(*x), b.max(*x)));
+                let pad = 0.08 * (hi - lo).max(1e-9 * hi.abs().max(1e-9));
+                (lo - pad, hi + pad)
+            })
+            .collect();
+        let grid = grid.margin(0, 0, 10, 10);
+        let areas = grid.split_evenly((count, count));
+        for (i, area) in areas.iter().enumerate() {
+            let (row, col) = (i / count, i % count);
+            let label_style = ("sans-serif", 11);
+            if row == col {
+                let values: Vec<f64> = table.values[row].iter().flatten().copied().collect();
+                let (lo, hi) = ranges[row];
+                let bins = 6;
+                let mut counts = vec![0u32; bins];
+                for v in &values {
+                    let b = (((v - lo) / (hi - lo)) * bins as f64).floor() as usize;
+                    counts[b.min(bins - 1)] += 1;
+                }
+                let most = *counts.iter().max().unwrap_or(&1) as f64;
+                let mut chart = ChartBuilder::on(area)
+                    .margin(4)
+                    .x_label_area_size(18)
+                    .y_label_area_size(34)
+                    .build_cartesian_2d(lo..hi, 0.0..most * 2.0)?;
+                chart
+                    .configure_mesh()
+                    .disable_mesh()
+                    .x_labels(3)
+                    .y_labels(0)
+                    .x_label_formatter(&|v| tick(*v))
+                    .label_style(label_style)
+                    .draw()?;
+                let width = (hi - lo) / bins as f64;
+                chart.draw_series(counts.iter().enumerate().map(|(b, c)| {
+                    let x0 = lo + b as f64 * width;
+                    Rectangle::new(
+                        [(x0, 0.0), (x0 + width, *c as f64)],
+                        RGBColor(150, 150, 150).filled(),
+                    )
+                }))?;
+                // Centred over the plotting area, right of the 34 px of y labels.
+                let centre = area.dim_in_pixel().0 as i32 / 2 + 15;
+                area.draw_text(qs[row].name, &centred(12), (centre, 12))?;
+                area.draw_text(&format!("({})", qs[row].unit), &centred(12), (centre, 27))?;
+            } else if row > col {
+                let (x, y) = table.paired(col, row);
+                let mut chart = ChartBuilder::on(area)
+                    .margin(4)
+                    .x_label_area_size(18)
+                    .y_label_area_size(34)
+                    .build_cartesian_2d(ranges[col].0..ranges[col].1, ranges[row].0..ranges[row].1)?;
+                chart
+                    .configure_mesh()
+                    .disable_mesh()
+                    .x_labels(3)
+                    .y_labels(3)
+                    .x_label_formatter(&|v| tick(*v))
+                    .y_label_formatter(&|v| tick(*v))
+                    .label_style(label_style)
+                    .draw()?;
+                chart.draw_series(
+                    x.iter()
+                        .zip(&y)
+                        .map(|(a, b)| Circle::new((*a, *b), 3, BLUE.filled())),
+                )?;
+            } else {
+                let (w, h) = area.dim_in_pixel();
+                let text = match &matrix[row][col] {
+                    Ok(c) => format!("r = {}{}", fixed(c.r, 2), if c.p < 0.05 { "*" } else { "" }),
+                    Err(_) => "r undefined".into(),
+                };
+                let fill = matrix[row][col]
+                    .as_ref()
+                    .map_or(RGBColor(200, 200, 200), |c| colour(c.r));
+                area.draw(&Rectangle::new(
+                    [(6, 6), (w as i32 - 6, h as i32 - 6)],
+                    fill.mix(0.5).filled(),
+                ))?;
+                area.draw_text(&text, &centred(15), (w as i32 / 2, h as i32 / 2))?;
             }
-            let most = *counts.iter().max().unwrap_or(&1) as f64;
-            let mut chart = ChartBuilder::on(area)
-                .margin(4)
-                .x_label_area_size(18)
-                .y_label_area_size(34)
-                .build_cartesian_2d(lo..hi, 0.0..most * 2.0)?;
-            chart
-                .configure_mesh()
-                .disable_mesh()
-                .x_labels(3)
-                .y_labels(0)
-                .x_label_formatter(&|v| tick(*v))
-                .label_style(label_style)
-                .draw()?;
-            let width = (hi - lo) / bins as f64;
-            chart.draw_series(counts.iter().enumerate().map(|(b, c)| {
-                let x0 = lo + b as f64 * width;
-                Rectangle::new(
-                    [(x0, 0.0), (x0 + width, *c as f64)],
-                    RGBColor(150, 150, 150).filled(),
-                )
-            }))?;
-            // Centred over the plotting area, right of the 34 px of y labels.
-            let centre = area.dim_in_pixel().0 as i32 / 2 + 15;
-            area.draw_text(qs[row].name, &centred(12), (centre, 12))?;
-            area.draw_text(&format!("({})", qs[row].unit), &centred(12), (centre, 27))?;
-        } else if row > col {
-            let (x, y) = table.paired(col, row);
-            let mut chart = ChartBuilder::on(area)
-                .margin(4)
-                .x_label_area_size(18)
-                .y_label_area_size(34)
-                .build_cartesian_2d(ranges[col].0..ranges[col].1, ranges[row].0..ranges[row].1)?;
-            chart
-                .configure_mesh()
-                .disable_mesh()
-                .x_labels(3)
-                .y_labels(3)
-                .x_label_formatter(&|v| tick(*v))
-                .y_label_formatter(&|v| tick(*v))
-                .label_style(label_style)
-                .draw()?;
-            chart.draw_series(
-                x.iter()
-                    .zip(&y)
-                    .map(|(a, b)| Circle::new((*a, *b), 3, BLUE.filled())),
-            )?;
-        } else {
-            let (w, h) = area.dim_in_pixel();
-            let text = match &matrix[row][col] {
-                Ok(c) => format!("r = {}{}", fixed(c.r, 2), if c.p < 0.05 { "*" } else { "" }),
-                Err(_) => "r undefined".into(),
-            };
-            let fill = matrix[row][col]
-                .as_ref()
-                .map_or(RGBColor(200, 200, 200), |c| colour(c.r));
-            area.draw(&Rectangle::new(
-                [(6, 6), (w as i32 - 6, h as i32 - 6)],
-                fill.mix(0.5).filled(),
-            ))?;
-            area.draw_text(&text, &centred(15), (w as i32 / 2, h as i32 / 2))?;
         }
-    }
-    root.present()?;
-    Ok(())
+        Ok(())
+    })
 }
 
 #[cfg(test)]

@@ -18,6 +18,38 @@ pub(crate) fn register_font() {
 
 pub type PlotError = Box<dyn std::error::Error>;
 
+/// A page being drawn.
+pub(crate) type Page<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
+
+/// Draws a white page of `size` pixels with `draw` and writes it to `path` as a PNG at
+/// the best compression and no filter: half the size of plotters' own fast encoding for
+/// flat-coloured charts.
+pub(crate) fn render_png(
+    path: &Path,
+    size: (u32, u32),
+    draw: impl FnOnce(&Page) -> Result<(), PlotError>,
+) -> Result<(), PlotError> {
+    register_font();
+    let mut pixels = vec![0u8; size.0 as usize * size.1 as usize * 3];
+    {
+        let root = BitMapBackend::with_buffer(&mut pixels, size).into_drawing_area();
+        root.fill(&WHITE)?;
+        draw(&root)?;
+        root.present()?;
+    }
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir)?;
+    }
+    let file = std::io::BufWriter::new(std::fs::File::create(path)?);
+    let mut encoder = png::Encoder::new(file, size.0, size.1);
+    encoder.set_color(png::ColorType::Rgb);
+    encoder.set_depth(png::BitDepth::Eight);
+    encoder.set_compression(png::Compression::Best);
+    encoder.set_filter(png::FilterType::NoFilter);
+    encoder.write_header()?.write_image_data(&pixels)?;
+    Ok(())
+}
+
 /// A named, coloured curve.
 type Line = (String, RGBColor, Vec<(f64, f64)>);
 
@@ -27,12 +59,18 @@ type Panels = [(&'static str, Vec<Line>); 3];
 
 /// Draws a page of three panels under `title` into the PNG at `path`.
 fn draw_page(path: &Path, title: &str, x_desc: &str, x: (f64, f64), panels: Panels) -> Result<(), PlotError> {
-    register_font();
-    if let Some(dir) = path.parent() {
-        std::fs::create_dir_all(dir)?;
-    }
-    let root = BitMapBackend::new(path, (1200, 1100)).into_drawing_area();
-    root.fill(&WHITE)?;
+    render_png(path, (1200, 1100), |root| {
+        draw_panels(root, title, x_desc, x, panels)
+    })
+}
+
+fn draw_panels(
+    root: &Page,
+    title: &str,
+    x_desc: &str,
+    x: (f64, f64),
+    panels: Panels,
+) -> Result<(), PlotError> {
     let (top, body) = root.split_vertically(50);
     top.titled(title, ("sans-serif", 24))?;
     for (area, (label, lines)) in body.split_evenly((3, 1)).iter().zip(panels) {
@@ -65,7 +103,6 @@ fn draw_page(path: &Path, title: &str, x_desc: &str, x: (f64, f64), panels: Pane
             .label_font(("sans-serif", 16))
             .draw()?;
     }
-    root.present()?;
     Ok(())
 }
 

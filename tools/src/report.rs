@@ -187,12 +187,10 @@ pub fn loads_table(fits: &[Fit]) -> String {
 /// The figure: one panel per quantity, the fitted model's value against the
 /// measured one for every trial, with the line of equality.
 pub fn plot_loads(path: &Path, fits: &[Fit], title: &str) -> Result<(), PlotError> {
-    crate::plot::register_font();
-    if let Some(dir) = path.parent() {
-        std::fs::create_dir_all(dir)?;
-    }
-    let root = BitMapBackend::new(path, (1400, 1100)).into_drawing_area();
-    root.fill(&WHITE)?;
+    crate::plot::render_png(path, (1400, 1100), |root| draw_loads(root, fits, title))
+}
+
+fn draw_loads(root: &crate::plot::Page, fits: &[Fit], title: &str) -> Result<(), PlotError> {
     let (top, body) = root.split_vertically(50);
     top.titled(title, ("sans-serif", 22))?;
     for ((area, q), points) in body.split_evenly((3, 4)).iter().zip(&QUANTITIES).zip(pairs(fits)) {
@@ -231,7 +229,6 @@ pub fn plot_loads(path: &Path, fits: &[Fit], title: &str) -> Result<(), PlotErro
         ))?;
         chart.draw_series(points.iter().map(|&(m, x)| Circle::new((m, x), 4, BLUE.filled())))?;
     }
-    root.present()?;
     Ok(())
 }
 

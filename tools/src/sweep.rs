@@ -40,7 +40,7 @@ use walker3d::variables::{Access, Variable, VARIABLES};
 use walker3d::Params;
 
 use crate::options::{parse_setting, Setting, Value};
-use crate::plot::{register_font, PlotError};
+use crate::plot::PlotError;
 
 /// A parametric study of the model: its footfall and load over one or two parameters.
 #[derive(clap::Args, Debug, Clone)]
@@ -527,30 +527,12 @@ fn render(
     title: &str,
     draw: impl FnOnce(&Area, &Area) -> Result<(), PlotError>,
 ) -> Result<(), PlotError> {
-    register_font();
-    let mut pixels = vec![0u8; size.0 as usize * size.1 as usize * 3];
-    {
-        let root = BitMapBackend::with_buffer(&mut pixels, size).into_drawing_area();
-        root.fill(&WHITE)?;
+    crate::plot::render_png(path, size, |root| {
         let (top, rest) = root.split_vertically(44);
         top.titled(title, ("sans-serif", 20))?;
         let (body, foot) = rest.split_vertically(size.1 - 44 - 24);
-        draw(&body, &foot)?;
-        root.present()?;
-    }
-    if let Some(dir) = path.parent() {
-        std::fs::create_dir_all(dir)?;
-    }
-    // Best compression and no filter: half the size of plotters' own fast encoding for
-    // flat-coloured charts.
-    let file = std::io::BufWriter::new(std::fs::File::create(path)?);
-    let mut encoder = png::Encoder::new(file, size.0, size.1);
-    encoder.set_color(png::ColorType::Rgb);
-    encoder.set_depth(png::BitDepth::Eight);
-    encoder.set_compression(png::Compression::Best);
-    encoder.set_filter(png::FilterType::NoFilter);
-    encoder.write_header()?.write_image_data(&pixels)?;
-    Ok(())
+        draw(&body, &foot)
+    })
 }
 
 /// The lowest and highest of `values`, padded by 8 % (and never an empty range).
