@@ -314,17 +314,39 @@ fn refine(objective: &Objective, start: &[f64], start_fitness: f64, iterations: 
     }
 }
 
-impl mh::Bounded for Objective<'_> {
+/// The metaheuristics' view of the fitness, borrowed: the objective outlives the
+/// global search for the refinement after it.
+struct Shared<'a, 'b>(&'b Objective<'a>);
+
+impl mh::Bounded for Shared<'_, '_> {
     fn bound(&self) -> &[[f64; 2]] {
-        &self.bounds
+        &self.0.bounds
     }
 }
 
-impl mh::ObjFunc for Objective<'_> {
+impl mh::ObjFunc for Shared<'_, '_> {
     type Ys = f64;
     fn fitness(&self, x: &[f64]) -> f64 {
-        self.score(x)
+        self.0.score(x)
     }
+}
+
+/// The global search `method` over `objective` with the population, generations and
+/// seed of `search`; returns the best point and its fitness.
+fn global<M: mh::AlgCfg>(
+    method: M,
+    objective: &Objective,
+    search: &Search,
+    progress: &mut (impl FnMut(u64) + Send),
+) -> (Vec<f64>, f64) {
+    let generations = search.generations;
+    let s = mh::Solver::build(method, Shared(objective))
+        .pop_num(search.population)
+        .seed(search.seed)
+        .task(|ctx| ctx.gen >= generations)
+        .callback(|ctx| progress(ctx.gen))
+        .solve();
+    (s.as_best_xs().to_vec(), *s.as_best_fit())
 }
 
 /// The field of the model parameter called `name` (a name of [`FITTED`]).
@@ -364,47 +386,24 @@ pub fn fit(
         fitness: search.fitness,
         evaluations: &evaluations,
     };
-    let generations = search.generations;
+    let progress = &mut progress;
     let (best, global_fitness) = match search.method {
-        Method::Ga => {
-            let ga = crate::ga::PaperGa {
+        Method::Ga => global(
+            crate::ga::PaperGa {
                 mutation: search.mutation,
                 ..Default::default()
-            };
-            let s = mh::Solver::build(ga, objective)
-                .pop_num(search.population)
-                .seed(search.seed)
-                .task(|ctx| ctx.gen >= generations)
-                .callback(|ctx| progress(ctx.gen))
-                .solve();
-            (s.as_best_xs().to_vec(), *s.as_best_fit())
-        }
-        Method::Rga => {
-            let s = mh::Solver::build(mh::Rga::default().mutate(search.mutation), objective)
-                .pop_num(search.population)
-                .seed(search.seed)
-                .task(|ctx| ctx.gen >= generations)
-                .callback(|ctx| progress(ctx.gen))
-                .solve();
-            (s.as_best_xs().to_vec(), *s.as_best_fit())
-        }
-        Method::De => {
-            let s = mh::Solver::build(mh::De::default(), objective)
-                .pop_num(search.population)
-                .seed(search.seed)
-                .task(|ctx| ctx.gen >= generations)
-                .callback(|ctx| progress(ctx.gen))
-                .solve();
-            (s.as_best_xs().to_vec(), *s.as_best_fit())
-        }
-    };
-    let objective = Objective {
-        target,
-        base: *base,
-        bounds: chosen.iter().map(|(_, b)| *b).collect(),
-        fields: chosen.iter().map(|(n, _)| field(n)).collect(),
-        fitness: search.fitness,
-        evaluations: &evaluations,
+            },
+            &objective,
+            search,
+            progress,
+        ),
+        Method::Rga => global(
+            mh::Rga::default().mutate(search.mutation),
+            &objective,
+            search,
+            progress,
+        ),
+        Method::De => global(mh::De::default(), &objective, search, progress),
     };
     let (best, fitness) = match search.refine {
         Some(iterations) => refine(&objective, &best, global_fitness, iterations),
@@ -527,9 +526,18 @@ mod tests {
     #[test]
     fn the_papers_genetic_algorithm_alone_comes_near_the_known_parameters() {
         let (truth, target) = synthetic_trial();
-        let fit = fit(&target, &truth, &Search::paper(), &["k", "zeta", "alpha0"], |_| {});
+        let fit = fit(
+            &target,
+            &truth,
+            &Search::paper(),
+            &["k", "zeta", "alpha0"],
+            |_| {},
+        );
         let p = fit.params;
-        println!("GA alone: k {} zeta {} alpha0 {} RMSE z {}", p.k, p.zeta, p.alpha0, fit.rmse[2]);
+        println!(
+            "GA alone: k {} zeta {} alpha0 {} RMSE z {}",
+            p.k, p.zeta, p.alpha0, fit.rmse[2]
+        );
         // Measured: k 23 303 N/m (−2.9 %), zeta 0.0624, alpha0 0.3664 rad, RMSE 0.0085 BW
         // with 4 900 candidates.
         assert!((p.k - truth.k).abs() < 0.08 * truth.k, "k {}", p.k);
