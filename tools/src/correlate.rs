@@ -168,7 +168,8 @@ const PAPER: [(&str, &str, Option<f64>); 10] = [
 ];
 
 const CITATION: &str =
-    "Data: Schreiber & Moissenet (2019), Scientific Data 6: 111, doi:10.1038/s41597-019-0124-4, CC-BY-4.0.";
+    "Data: Schreiber & Moissenet (2019), Scientific Data 6: 111, doi:10.1038/s41597-019-0124-4, CC-BY-4.0; \
+     BMClab walk1 (Marcos Duarte, UFABC), CC-BY-4.0.";
 
 fn quantity_parser() -> clap::builder::PossibleValuesParser {
     clap::builder::PossibleValuesParser::new(
