@@ -7,6 +7,7 @@ pub mod correlate;
 pub mod ga;
 pub mod options;
 pub mod plot;
+pub mod population;
 pub mod report;
 pub mod summary;
 pub mod sweep;

@@ -38,6 +38,9 @@ enum Command {
     /// Pearson correlations (r and p) between the fitted trials' quantities in a fits.json,
     /// as CSV, a table, a heat map and a scatter-plot matrix (the paper's Figures 11 and 12).
     Correlate(walker3d_tools::correlate::CorrelateOptions),
+    /// The fitted trials as a population for crowds: the identified parameters' spread and
+    /// regressions on step frequency and mass, and a typical pedestrian as an FMU preset.
+    Population(walker3d_tools::population::PopulationOptions),
 }
 
 #[derive(clap::Args, Debug)]
@@ -99,6 +102,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         Command::Fit(options) => fit(&options),
         Command::Sweep(options) => walker3d_tools::sweep::run(&options),
         Command::Correlate(options) => walker3d_tools::correlate::run(&options),
+        Command::Population(options) => walker3d_tools::population::run(&options),
     }
 }
 
