@@ -167,7 +167,10 @@ mod tests {
         assert!((x[0] - 1.0).abs() < 0.05 && (x[1] + 2.0).abs() < 0.05 && (x[2] - 0.5).abs() < 0.05);
         // The first population, then at most the 98 non-elite children of 50 generations.
         assert!(count <= 100 + 50 * 98, "{count}");
-        assert!(count > 100 + 50 * 70, "{count}: crossover at 0.8 changes most children");
+        assert!(
+            count > 100 + 50 * 70,
+            "{count}: crossover at 0.8 changes most children"
+        );
         // The same seed gives the same search, however rayon shares the scoring.
         let (again, g, _) = solve(7);
         assert_eq!((x.clone(), f), (again, g));
