@@ -236,6 +236,70 @@ fn draw_loads(root: &crate::plot::Page, fits: &[Fit], title: &str) -> Result<(),
 mod tests {
     use super::*;
 
+    use crate::calibrate::{Measured, Search};
+    use walker3d::fit::model_stance;
+    use walker3d::Params;
+
+    /// A fit whose model load is `model` against the measured `measured`.
+    fn fit_of(name: &str, measured: Load, model: Option<Load>) -> Fit {
+        Fit {
+            trial: name.into(),
+            parameters: vec![],
+            fitness: 0.0,
+            rmse: [0.01, 0.02, 0.03],
+            rmse_after_transient: [0.0; 3],
+            evaluations: 0,
+            search: Search::default(),
+            model_stance: None,
+            gait: None,
+            measured: Measured {
+                speed: None,
+                step_frequency: measured.step_frequency,
+                step_length: None,
+                mass: 70.0,
+            },
+            measured_load: measured,
+            model_load: model,
+            params: Params::default(),
+        }
+    }
+
+    #[test]
+    fn the_table_gives_model_minus_measured_and_its_median() {
+        let p = Params::default();
+        let load = |k: f64| {
+            let q = Params { k, ..p };
+            model_stance(&q, 1e-3).unwrap().load(q.f_step, q.weight())
+        };
+        let (soft, stiff) = (load(18_000.0), load(22_000.0));
+        let fits = [
+            fit_of("same", soft, Some(soft)),
+            fit_of("stiffer", soft, Some(stiff)),
+            fit_of("none", soft, None),
+        ];
+        let table = loads_table(&fits);
+        let row = |name: &str| {
+            table
+                .lines()
+                .find(|l| l.starts_with(&format!("| {name} |")))
+                .unwrap()
+                .split('|')
+                .map(str::trim)
+                .collect::<Vec<_>>()
+        };
+        // Columns: "", trial, f, RMSE, then the quantities in QUANTITIES' order.
+        let first_peak = 4;
+        assert_eq!(row("same")[first_peak], "+0.000");
+        let expected = (QUANTITIES[0].of)(&stiff) - (QUANTITIES[0].of)(&soft);
+        assert!(expected.abs() > 1e-3, "a stiffer leg changes the first peak");
+        assert_eq!(row("stiffer")[first_peak], format!("{expected:+.3}"));
+        assert_eq!(row("none")[first_peak], "–");
+        // The median over the two fits with a model: half the stiffer one's error.
+        let median = row("**median**");
+        assert_eq!(median[first_peak], format!("{:+.3}", expected / 2.0));
+        assert_eq!(median[3], "0.010 / 0.020 / 0.030");
+    }
+
     #[test]
     fn the_median_of_an_odd_and_an_even_count() {
         assert_eq!(median(vec![3.0, 1.0, 2.0]), 2.0);
