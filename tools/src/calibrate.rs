@@ -445,11 +445,43 @@ pub fn fit(
     }
 }
 
+/// A target made by the model: its stance at `truth` (its mass and step frequency) for
+/// each foot, plus white noise uniform with a standard deviation of `noise` body
+/// weights (a force plate's, for `noise` about 0.005), from a seeded xorshift generator:
+/// what the identification tests fit back.
+pub fn synthetic_target(name: &str, truth: &Params, noise: f64, seed: u64) -> Target {
+    let dt = 1e-3;
+    let stance = walker3d::fit::model_stance(truth, dt).expect("the truth has a gait");
+    let mut state = seed.max(1);
+    let mut uniform = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    let scale = noise * 3f64.sqrt() * truth.weight();
+    let mut noisy = |s: &Stance| Stance {
+        start: 0.0,
+        dt,
+        force: s.force.iter().map(|f| f.map(|x| x + uniform() * scale)).collect(),
+    };
+    let left = noisy(&stance);
+    let right = noisy(&stance.mirrored());
+    Target::new(
+        name,
+        truth.m,
+        truth.f_step,
+        dt,
+        vec![
+            (walker3d::metrics::Foot::Left, left),
+            (walker3d::metrics::Foot::Right, right),
+        ],
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use walker3d::fit::model_stance;
-    use walker3d::metrics::Foot;
 
     /// Forces made by the model with known parameters (k 24 000 N/m, zeta 0.06, alpha0
     /// 0.36 rad at 70 kg and 1.9 Hz) plus noise like a force plate's (white, 0.005 BW):
@@ -463,33 +495,10 @@ mod tests {
             f_step: 1.9,
             ..Params::default()
         };
-        let dt = 1e-3;
-        let stance = model_stance(&truth, dt).unwrap();
-        // A small deterministic generator: the test needs noise, not a dependency.
-        let mut state = 0x2545_f491_4f6c_dd1du64;
-        let mut noise = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            // Uniform on [-1, 1) scaled to a standard deviation of 0.005 BW.
-            ((state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0) * 0.005 * 3f64.sqrt()
-        };
-        let weight = truth.weight();
-        let noisy = |s: &Stance, noise: &mut dyn FnMut() -> f64| Stance {
-            start: 0.0,
-            dt,
-            force: s.force.iter().map(|f| f.map(|x| x + noise() * weight)).collect(),
-        };
-        let left = noisy(&stance, &mut noise);
-        let right = noisy(&stance.mirrored(), &mut noise);
-        let target = Target::new(
-            "synthetic",
-            truth.m,
-            truth.f_step,
-            dt,
-            vec![(Foot::Left, left), (Foot::Right, right)],
-        );
-        (truth, target)
+        (
+            truth,
+            synthetic_target("synthetic", &truth, 0.005, 0x2545_f491_4f6c_dd1d),
+        )
     }
 
     /// The synthetic trial fitted back with the default search (the paper's GA, here

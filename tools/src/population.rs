@@ -1633,8 +1633,6 @@ fn plot_population(
 mod tests {
     use super::*;
     use std::f64::consts::PI;
-    use walker3d::fit::{model_stance, Stance};
-    use walker3d::metrics::Foot;
 
     #[test]
     fn quartiles_interpolate_between_order_statistics() {
@@ -1735,30 +1733,7 @@ mod tests {
     /// A target made by the model at `truth` (its mass and step frequency) with white
     /// noise of 0.005 BW, as `calibrate`'s synthetic trial.
     fn synthetic(name: &str, truth: &Params, seed: u64) -> Target {
-        let dt = 1e-3;
-        let stance = model_stance(truth, dt).unwrap();
-        let mut state = seed;
-        let mut noise = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            ((state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0) * 0.005 * 3f64.sqrt()
-        };
-        let weight = truth.weight();
-        let mut noisy = |s: &Stance| Stance {
-            start: 0.0,
-            dt,
-            force: s.force.iter().map(|f| f.map(|x| x + noise() * weight)).collect(),
-        };
-        let left = noisy(&stance);
-        let right = noisy(&stance.mirrored());
-        Target::new(
-            name,
-            truth.m,
-            truth.f_step,
-            dt,
-            vec![(Foot::Left, left), (Foot::Right, right)],
-        )
+        crate::calibrate::synthetic_target(name, truth, 0.005, seed)
     }
 
     /// Two trials made by the model with one alpha0 and l0 at different step
