@@ -8,6 +8,7 @@ pub mod ga;
 pub mod options;
 pub mod plot;
 pub mod population;
+pub mod profile;
 pub mod report;
 pub mod summary;
 pub mod sweep;

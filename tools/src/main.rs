@@ -35,6 +35,9 @@ enum Command {
     /// Sweep one or two model parameters over a range: the model's footfall and load at
     /// each value (CSV, table and figures), the source paper's parametric studies.
     Sweep(walker3d_tools::sweep::SweepOptions),
+    /// Identifiability profiles: each fitted parameter held at values across its bounds
+    /// while the others are refitted, and how much the fitness rises (CSV and a PNG).
+    Profile(walker3d_tools::profile::ProfileOptions),
     /// Pearson correlations (r and p) between the fitted trials' quantities in a fits.json,
     /// as CSV, a table, a heat map and a scatter-plot matrix (the paper's Figures 11 and 12).
     Correlate(walker3d_tools::correlate::CorrelateOptions),
@@ -101,6 +104,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         Command::Walk(run) => walk(&run),
         Command::Fit(options) => fit(&options),
         Command::Sweep(options) => walker3d_tools::sweep::run(&options),
+        Command::Profile(options) => walker3d_tools::profile::run(&options),
         Command::Correlate(options) => walker3d_tools::correlate::run(&options),
         Command::Population(options) => walker3d_tools::population::run(&options),
     }
