@@ -377,21 +377,7 @@ mod tests {
             ..Params::default()
         };
         let mut walker = Walker::new(truth).unwrap();
-        let mut text = String::from("time,Fx_left,Fy_left,Fz_left,Fx_right,Fy_right,Fz_right\n");
-        for i in 0..4000 {
-            let o = walker.advance(1e-3, &DeckInput::default()).unwrap();
-            let (l, r) = (o.left.grf, o.right.grf);
-            text += &format!(
-                "{},{},{},{},{},{},{}\n",
-                i as f64 * 1e-3,
-                l.x,
-                l.y,
-                l.z,
-                r.x,
-                r.y,
-                r.z
-            );
-        }
+        let (text, _) = crate::measured::plain::tests::walk_table(&mut walker, 4000);
         let walk = ForceRecord::parse_table(&text, "walk", ForceUnit::Newtons)
             .unwrap()
             .walk(&[1, 2])

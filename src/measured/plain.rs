@@ -94,18 +94,18 @@ impl ForceRecord {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::metrics::Foot;
 
     /// A walk of the model written as a table, read back: the feet's stances are where
     /// the model has them, and body weights scale as said.
-    #[test]
-    fn a_walk_written_as_a_table_reads_back_with_its_stances() {
-        let mut walker = crate::Walker::new(crate::Params::default()).unwrap();
+    /// `walker`'s walk of `samples` 1 ms samples (its start first) as a force table in
+    /// newtons, and the left foot's contact at each sample.
+    pub(crate) fn walk_table(walker: &mut crate::Walker, samples: usize) -> (String, Vec<bool>) {
         let mut text = String::from("time,Fx_left,Fy_left,Fz_left,Fx_right,Fy_right,Fz_right\n");
         let mut contacts = Vec::new();
-        for i in 0..1500 {
+        for i in 0..samples {
             let o = if i == 0 {
                 walker.outputs()
             } else {
@@ -124,6 +124,13 @@ mod tests {
             );
             contacts.push(o.left.contact);
         }
+        (text, contacts)
+    }
+
+    #[test]
+    fn a_walk_written_as_a_table_reads_back_with_its_stances() {
+        let mut walker = crate::Walker::new(crate::Params::default()).unwrap();
+        let (text, contacts) = walk_table(&mut walker, 1500);
         let record = ForceRecord::parse_table(&text, "walk", ForceUnit::Newtons).unwrap();
         assert!((record.sample_rate - 1000.0).abs() < 1e-6);
         let stances = record.stances(&[1, 2]).unwrap();
