@@ -445,6 +445,29 @@ pub fn fit(
     }
 }
 
+/// The fits in the text of a fits.json (`origin` names it in errors), each with its
+/// trial's name ("fit #n" where it has none): what the analyses of fits read.
+pub fn fits_in(text: &str, origin: &str) -> Result<Vec<(String, serde_json::Value)>, String> {
+    let json: serde_json::Value =
+        serde_json::from_str(text).map_err(|e| format!("{origin} is not valid JSON: {e}"))?;
+    let serde_json::Value::Array(fits) = json else {
+        return Err(format!(
+            "{origin}: expected an array of fits, as `walker3d fit` writes"
+        ));
+    };
+    Ok(fits
+        .into_iter()
+        .enumerate()
+        .map(|(i, fit)| {
+            let trial = fit
+                .get("trial")
+                .and_then(serde_json::Value::as_str)
+                .map_or_else(|| format!("fit #{}", i + 1), String::from);
+            (trial, fit)
+        })
+        .collect())
+}
+
 /// A target made by the model: its stance at `truth` (its mass and step frequency) for
 /// each foot, plus white noise uniform with a standard deviation of `noise` body
 /// weights (a force plate's, for `noise` about 0.005), from a seeded xorshift generator:

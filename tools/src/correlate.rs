@@ -297,21 +297,14 @@ pub fn read_table(text: &str, origin: &str, names: &[String]) -> Result<Table, S
     if quantities.len() < 2 {
         return Err("a correlation needs at least two quantities".into());
     }
-    let json: Value = serde_json::from_str(text).map_err(|e| format!("{origin} is not valid JSON: {e}"))?;
-    let fits = json
-        .as_array()
-        .ok_or_else(|| format!("{origin}: expected an array of fits, as `walker3d fit` writes"))?;
+    let fits = crate::calibrate::fits_in(text, origin)?;
     let mut table = Table {
         trials: Vec::new(),
         quantities: quantities.clone(),
         values: vec![Vec::new(); quantities.len()],
         skipped: Vec::new(),
     };
-    for (i, fit) in fits.iter().enumerate() {
-        let trial = fit
-            .get("trial")
-            .and_then(Value::as_str)
-            .map_or_else(|| format!("fit #{}", i + 1), String::from);
+    for (i, (trial, fit)) in fits.into_iter().enumerate() {
         let at = |what: &str| format!("{origin}: {trial} (fit #{}): {what}", i + 1);
         let gait = fit.get("gait").ok_or_else(|| {
             at("has no `gait` field: the file was written by an older `walker3d fit`; fit again")
@@ -336,7 +329,7 @@ pub fn read_table(text: &str, origin: &str, names: &[String]) -> Result<Table, S
                         )
                     }
                 }
-                Source::Parameter(name) => Some(parameter(fit, name).ok_or_else(|| {
+                Source::Parameter(name) => Some(parameter(&fit, name).ok_or_else(|| {
                     at(&format!(
                         "no numeric parameter `{name}` in `parameters` ([name, value] pairs)"
                     ))

@@ -159,17 +159,10 @@ pub struct FittedTrial {
 /// The fits of a fits.json's text (`origin` names it in errors), and the fitness they
 /// were fitted with (three-axis with equal weights where the file does not say).
 pub fn read_fits(text: &str, origin: &str) -> Result<(Vec<FittedTrial>, Fitness), String> {
-    let json: Value = serde_json::from_str(text).map_err(|e| format!("{origin} is not valid JSON: {e}"))?;
-    let fits = json
-        .as_array()
-        .ok_or_else(|| format!("{origin}: expected an array of fits, as `walker3d fit` writes"))?;
+    let fits = crate::calibrate::fits_in(text, origin)?;
     let mut trials = Vec::new();
     let mut fitness = None;
-    for (i, fit) in fits.iter().enumerate() {
-        let trial = fit
-            .get("trial")
-            .and_then(Value::as_str)
-            .map_or_else(|| format!("fit #{}", i + 1), String::from);
+    for (i, (trial, fit)) in fits.into_iter().enumerate() {
         let at = |what: &str| format!("{origin}: {trial} (fit #{}): {what}", i + 1);
         let number = |v: Option<&Value>, what: &str| -> Result<Option<f64>, String> {
             match v {
