@@ -2,11 +2,12 @@
 //! mass, leg length, speed, step frequency from the heel strikes, each stance's time
 //! and vertical peak: `cargo run --release --example trials`.
 
-use walker3d::measured::schreiber::{dataset_path, read_dataset};
+use walker3d::measured::data_dir::{data_dir, schreiber_dir};
+use walker3d::measured::schreiber::read_dataset;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("trial           mass kg  leg m  speed m/s  f_step Hz  stance s (first, second)  peak BW (first, second)");
-    for t in read_dataset(&dataset_path())? {
+    for t in read_dataset(&schreiber_dir(&data_dir(None)?))? {
         let weight = t.body_weight(9.81);
         let per_stance: Vec<(f64, f64)> = t
             .stances

@@ -7,12 +7,13 @@
 use std::time::Instant;
 
 use walker3d::fit::trial_errors;
-use walker3d::measured::schreiber::{dataset_path, read_dataset};
+use walker3d::measured::data_dir::{data_dir, schreiber_dir};
+use walker3d::measured::schreiber::read_dataset;
 use walker3d::Params;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("trial           f_step Hz   RMSE x / y / z (BW)      after 50 ms x / y / z    evaluation ms");
-    for t in read_dataset(&dataset_path())? {
+    for t in read_dataset(&schreiber_dir(&data_dir(None)?))? {
         let clock = Instant::now();
         let result = trial_errors(&Params::default(), &t);
         let ms = clock.elapsed().as_secs_f64() * 1e3;

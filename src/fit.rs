@@ -334,7 +334,7 @@ pub fn trial_errors(params: &Params, trial: &Trial) -> Result<Errors, WalkerErro
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::measured::schreiber::{dataset_path, read_trial};
+    use crate::measured::schreiber::{read_trial, tests::dataset_path};
 
     #[test]
     fn the_model_against_its_own_forces_has_no_error_and_a_changed_model_has_some() {

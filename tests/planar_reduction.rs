@@ -1,4 +1,4 @@
-//! The spec's "Planar reduction" check (docs: /work/shared/spec/model.md, "Checks"):
+//! The "Planar reduction" check of docs/model.md:
 //! with φ0 = φ̇0 = 0 the walker (1) produces no lateral force and no lateral motion
 //! at all, exactly, and (2) its sagittal results equal those of an independent
 //! planar implementation of the roller-foot spring-damper walker to 1e-8.

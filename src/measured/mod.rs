@@ -39,6 +39,7 @@
 //! the four stances vote one way; the fourth (plate 4, cut off by the end of the
 //! record in push-off) has a small mean force of the wrong sign.
 
+pub mod data_dir;
 pub mod mot;
 pub mod plain;
 pub mod schreiber;
@@ -57,12 +58,6 @@ pub const MIN_STANCE: f64 = 0.1;
 
 /// The plates stepped on in `walk1.forces`.
 pub const WALK1_PLATES: [usize; 4] = [3, 4, 5, 6];
-
-/// Where `walk1.forces` is, relative to this crate (the project reads it from
-/// `../shared/data/` and does not copy it).
-pub fn walk1_path() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/measured/walk1.forces")
-}
 
 /// One force plate's record, in the project's axes.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -498,11 +493,13 @@ mod tests {
     /// The real walk: the values the data's README states were measured from it.
     #[test]
     fn walk1_matches_its_published_values() {
-        let path = walk1_path();
+        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("data")
+            .join(data_dir::WALK1_FILE);
         let record = ForceRecord::read(&path).unwrap_or_else(|e| {
             panic!(
                 "MISSING VALIDATION DATA: this test needs the measured walk at {} \
-                 (BMClab/BMC data/walk1.forces, see /work/shared/data/README.md): {e}",
+                 (BMClab/BMC data/walk1.forces, see data/README.md): {e}",
                 path.display()
             )
         });

@@ -11,15 +11,9 @@
 //! leg length from the anthropometrics, the speed, and the step frequency, which the
 //! forces give: one over the time from one heel strike to the next.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use super::{ForceRecord, MeasuredError, PlateStance};
-
-/// Where the dataset is, relative to this crate (read from `../shared/data/`, not
-/// copied).
-pub fn dataset_path() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/measured/schreiber2019")
-}
 
 /// The plates of every trial.
 pub const PLATES: [usize; 2] = [1, 2];
@@ -195,8 +189,16 @@ pub fn read_dataset(dir: &Path) -> Result<Vec<Trial>, MeasuredError> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
+    use std::path::PathBuf;
+
+    /// The dataset shipped in the project's `data/`.
+    pub(crate) fn dataset_path() -> PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("data")
+            .join(crate::measured::data_dir::SCHREIBER_DIR)
+    }
     use crate::metrics::Foot;
 
     /// What every trial of the published dataset must satisfy, read from the data.

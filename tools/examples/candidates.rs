@@ -10,10 +10,11 @@
 use std::time::Duration;
 
 use walker3d::fit::Target;
-use walker3d::measured::schreiber::{dataset_path, read_trial};
+use walker3d::measured::schreiber::read_trial;
 use walker3d::variables::{by_name, Access};
 use walker3d::Params;
 use walker3d_tools::calibrate::FITTED;
+use walker3d_tools::options::DataOption;
 
 #[path = "../../benches/cpu_time/clock.rs"]
 mod clock;
@@ -25,7 +26,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let count: usize = args.next().map(|s| s.parse()).transpose()?.unwrap_or(300);
     let near = args.next().as_deref() == Some("near");
     let optimum = [18_300.0, 0.0, 0.34, 0.95, 0.3, 1.1];
-    let target = Target::of_trial(&read_trial(&dataset_path(), &name)?);
+    let target = Target::of_trial(&read_trial(&DataOption::default().schreiber()?, &name)?);
     // A small deterministic generator: the same candidates every run.
     let mut state = 0x9e37_79b9_7f4a_7c15u64;
     let mut uniform = move || {

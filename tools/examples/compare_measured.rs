@@ -2,7 +2,7 @@
 //!
 //! Walks the default pedestrian (and the same one at step frequencies of 1.6 to
 //! 2.2 Hz), lets it settle, and compares its per-foot GRF and load factors with the
-//! BMClab force-plate walk `../shared/data/measured/walk1.forces` (Marcos Duarte,
+//! BMClab force-plate walk `data/walk1.forces` (Marcos Duarte,
 //! UFABC, CC-BY-4.0). Writes docs/figures/measured_vs_model.png (one stance of the
 //! left foot, model and measurement, in body weights against time from touchdown)
 //! and prints a markdown table of the metrics for docs/model.md.
@@ -14,7 +14,7 @@ use std::path::Path;
 
 use plotters::prelude::*;
 use plotters::style::FontStyle;
-use walker3d::measured::{walk1_path, ForceRecord, MeasuredWalk, WALK1_PLATES};
+use walker3d::measured::{data_dir, ForceRecord, MeasuredWalk, WALK1_PLATES};
 use walker3d::metrics::{Foot, FootSeries, ForceSeries, GaitMetrics, Stance, StanceMetrics};
 use walker3d::{Params, Walker};
 
@@ -279,9 +279,9 @@ fn main() -> Result<(), Box<dyn Error>> {
     plotters::style::register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular())
         .map_err(|_| "the DejaVu font could not be registered")?;
 
-    let path = walk1_path();
+    let path = data_dir::walk1_file(&data_dir::data_dir(None)?);
     let record = ForceRecord::read(&path).map_err(|e| {
-        format!("the measured walk is needed ({e}); it is BMClab/BMC data/walk1.forces, see ../shared/data/README.md")
+        format!("the measured walk is needed ({e}); it is BMClab/BMC data/walk1.forces, see data/README.md")
     })?;
     let walk = record.walk(&WALK1_PLATES)?;
     let measured = walk.metrics()?;

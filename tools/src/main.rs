@@ -8,12 +8,13 @@ use std::path::PathBuf;
 
 use clap::{Parser, Subcommand};
 use walker3d::fit::Target;
+use walker3d::measured::data_dir::{schreiber_dir, walk1_file};
 use walker3d::measured::plain::ForceUnit;
-use walker3d::measured::schreiber::{dataset_path, read_dataset, read_trial};
-use walker3d::measured::{walk1_path, ForceRecord, WALK1_PLATES};
+use walker3d::measured::schreiber::{read_dataset, read_trial};
+use walker3d::measured::ForceRecord;
 use walker3d::{csv, Outputs, Params, Tolerances, Walker};
 use walker3d_tools::calibrate::{self, Fitness, Method, Search};
-use walker3d_tools::options::{variables_help, RunOptions};
+use walker3d_tools::options::{variables_help, DataOption, RunOptions};
 use walker3d_tools::{plot, report, summary};
 
 /// The 3D spring-damper pedestrian model: walks, and the studies built on it.
@@ -48,11 +49,11 @@ enum Command {
 
 #[derive(clap::Args, Debug)]
 struct FitOptions {
-    /// The dataset folder (Schreiber & Moissenet 2019, OpenSim conversion).
-    #[arg(long, default_value_os_t = dataset_path())]
-    data: PathBuf,
+    #[command(flatten)]
+    data: DataOption,
     /// Trials of it, e.g. 2014004_C4_02 (several: comma-separated), or `walk1` for
-    /// BMClab's walk (without --trial or --table: the dataset's 24 trials and walk1).
+    /// BMClab's walk (without --trial or --table: every trial of the data folder, and
+    /// its walk1 if it has one).
     #[arg(long, value_delimiter = ',')]
     trial: Option<Vec<String>>,
     /// A plain CSV table of each foot's force to fit instead (time, then Fx_left …
@@ -112,7 +113,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
 fn fit(o: &FitOptions) -> Result<(), Box<dyn std::error::Error>> {
     let walk1 = || -> Result<Target, Box<dyn std::error::Error>> {
-        let walk = ForceRecord::read(walk1_path())?.walk(&WALK1_PLATES)?;
+        let walk = o.data.walk1()?;
         Ok(Target::of_walk("walk1", &walk, None)?)
     };
     let targets: Vec<Target> = match (&o.trial, &o.table) {
@@ -120,7 +121,7 @@ fn fit(o: &FitOptions) -> Result<(), Box<dyn std::error::Error>> {
             .iter()
             .map(|name| match name.as_str() {
                 "walk1" => walk1(),
-                _ => Ok(Target::of_trial(&read_trial(&o.data, name)?)),
+                _ => Ok(Target::of_trial(&read_trial(&o.data.schreiber()?, name)?)),
             })
             .collect::<Result<_, _>>()?,
         (None, Some(path)) => {
@@ -136,8 +137,16 @@ fn fit(o: &FitOptions) -> Result<(), Box<dyn std::error::Error>> {
             vec![Target::of_walk(&name, &walk, o.mass)?]
         }
         (None, None) => {
-            let mut all: Vec<Target> = read_dataset(&o.data)?.iter().map(Target::of_trial).collect();
-            all.push(walk1()?);
+            // The data folder's trials, and its walk1 where it has one (a folder of
+            // trials given directly has none).
+            let dir = o.data.dir()?;
+            let mut all: Vec<Target> = read_dataset(&schreiber_dir(&dir))?
+                .iter()
+                .map(Target::of_trial)
+                .collect();
+            if walk1_file(&dir).is_file() {
+                all.push(walk1()?);
+            }
             all
         }
     };

@@ -177,3 +177,33 @@ mod tests {
         assert!(parse_setting("k").is_err());
     }
 }
+
+/// Where the measured data are (`--data`; the project's `data/` by default,
+/// `walker3d::measured::data_dir`).
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct DataOption {
+    /// The measured-data folder: one holding schreiber2019/ and walk1.forces, or a folder
+    /// of trials in Schreiber & Moissenet's format (with its anthropometrics.csv and
+    /// speeds.csv) [default: $WALKER3D_DATA, else the project's data/ found from the
+    /// current folder or the program's]
+    #[arg(long, value_name = "DIR")]
+    pub data: Option<PathBuf>,
+}
+
+impl DataOption {
+    /// The data folder, or an error that says how to point at one.
+    pub fn dir(&self) -> Result<PathBuf, walker3d::measured::MeasuredError> {
+        walker3d::measured::data_dir::data_dir(self.data.as_deref())
+    }
+
+    /// The folder of Schreiber & Moissenet trials.
+    pub fn schreiber(&self) -> Result<PathBuf, walker3d::measured::MeasuredError> {
+        Ok(walker3d::measured::data_dir::schreiber_dir(&self.dir()?))
+    }
+
+    /// BMClab's walk1, read and assembled into its feet's stances.
+    pub fn walk1(&self) -> Result<walker3d::measured::MeasuredWalk, walker3d::measured::MeasuredError> {
+        let path = walker3d::measured::data_dir::walk1_file(&self.dir()?);
+        walker3d::measured::ForceRecord::read(path)?.walk(&walker3d::measured::WALK1_PLATES)
+    }
+}

@@ -67,8 +67,7 @@ use statrs::distribution::{ContinuousCDF, StudentsT};
 use walker3d::fit::{errors, model_footfall, Target, FIT_EFFORT};
 use walker3d::footfall::Load;
 use walker3d::gait_solve::Effort;
-use walker3d::measured::schreiber::{dataset_path, read_trial};
-use walker3d::measured::{walk1_path, ForceRecord, WALK1_PLATES};
+use walker3d::measured::schreiber::read_trial;
 use walker3d::variables::{by_name, Access, VARIABLES};
 use walker3d::Params;
 
@@ -110,10 +109,9 @@ pub struct PopulationOptions {
     /// trials), jointly fitted for the parameters the data do not identify.
     #[arg(long, default_value = "_C4_")]
     pub group: String,
-    /// The dataset folder, for the group's measured stances (Schreiber & Moissenet
-    /// 2019, OpenSim conversion).
-    #[arg(long, default_value_os_t = dataset_path())]
-    pub data: PathBuf,
+    /// The measured data, for the group's stances.
+    #[command(flatten)]
+    pub data: crate::options::DataOption,
     /// Population of the joint fit's genetic algorithm.
     #[arg(long, default_value_t = 40)]
     pub joint_population: usize,
@@ -1118,19 +1116,20 @@ fn load_table(rows: &[LoadRow], presets: &[Preset], group: &str) -> String {
 }
 
 /// The measured target of a trial of the group: a dataset trial, or BMClab's walk1.
-fn target_of(data: &Path, name: &str) -> Result<Target, String> {
+fn target_of(data: &crate::options::DataOption, name: &str) -> Result<Target, String> {
     if name == "walk1" {
-        let walk = ForceRecord::read(walk1_path())
-            .and_then(|r| r.walk(&WALK1_PLATES))
-            .map_err(|e| format!("walk1: {e}"))?;
+        let walk = data.walk1().map_err(|e| format!("walk1: {e}"))?;
         return Target::of_walk("walk1", &walk, None).map_err(|e| format!("walk1: {e}"));
     }
-    read_trial(data, name).map(|t| Target::of_trial(&t)).map_err(|e| {
-        format!(
-            "trial {name} of the group, in {}: {e} (see --data, or --no-joint)",
-            data.display()
-        )
-    })
+    let data = data.schreiber().map_err(|e| e.to_string())?;
+    read_trial(&data, name)
+        .map(|t| Target::of_trial(&t))
+        .map_err(|e| {
+            format!(
+                "trial {name} of the group, in {}: {e} (see --data, or --no-joint)",
+                data.display()
+            )
+        })
 }
 
 /// Runs `walker3d population`.

@@ -43,7 +43,7 @@ use plotters::prelude::*;
 use rayon::prelude::*;
 use serde::Serialize;
 use walker3d::fit::Target;
-use walker3d::measured::schreiber::{dataset_path, read_trial};
+use walker3d::measured::schreiber::read_trial;
 use walker3d::variables::{by_name, Access};
 use walker3d::Params;
 
@@ -617,9 +617,8 @@ pub fn profiles(target: &Target, profiled: &[&str], points: usize, settings: &Se
 /// `walker3d profile`'s options.
 #[derive(clap::Args, Debug, Clone)]
 pub struct ProfileOptions {
-    /// The dataset folder (Schreiber & Moissenet 2019, OpenSim conversion).
-    #[arg(long, default_value_os_t = dataset_path())]
-    pub data: PathBuf,
+    #[command(flatten)]
+    pub data: crate::options::DataOption,
     /// The trials to profile, comma-separated, e.g. 2014004_C4_02,2014004_C5_01.
     #[arg(long, value_delimiter = ',', default_value = "2014004_C4_02")]
     pub trial: Vec<String>,
@@ -741,7 +740,7 @@ pub fn run(o: &ProfileOptions) -> Result<(), Box<dyn std::error::Error>> {
     std::fs::create_dir_all(&o.out)?;
     let mut all = Vec::new();
     for name in &o.trial {
-        let trial = read_trial(&o.data, name).map_err(|e| format!("--trial {name}: {e}"))?;
+        let trial = read_trial(&o.data.schreiber()?, name).map_err(|e| format!("--trial {name}: {e}"))?;
         let target = Target::of_trial(&trial);
         eprintln!(
             "{name}: full fit and {} profiles of {} points ({} threads)…",
