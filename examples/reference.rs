@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use walker3d::{csv, DeckInput, Params, Walker};
+use walker3d::{analysis::csv, DeckInput, Params, Walker};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut walker = Walker::new(Params::default())?;

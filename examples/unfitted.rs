@@ -6,8 +6,8 @@
 
 use std::time::Instant;
 
-use walker3d::fit::trial_errors;
 use walker3d::measured::data_dir::{data_dir, schreiber_dir};
+use walker3d::measured::fit::trial_errors;
 use walker3d::measured::schreiber::read_dataset;
 use walker3d::Params;
 

@@ -7,9 +7,9 @@
 
 use std::f64::consts::FRAC_PI_2;
 
-use crate::deck::DeckInput;
-use crate::outputs::Outputs;
+use crate::mechanics::deck::DeckInput;
 use crate::params::{ParamError, Params, Placement, Range};
+use crate::walker::outputs::Outputs;
 
 /// The FMI type of a variable.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -73,12 +73,12 @@ fn solved_gait_is_mirror_periodic_and_walks_200_steps_at_the_asked_frequency() {
 /// mirrored apex-to-apex map of its own touchdown rule (impact angle α0) with the
 /// orbit's control held, by central differences.
 fn passive_radius(gait: &walker3d::Gait) -> f64 {
-    use walker3d::orbit::{half_cycle, Apex};
-    let settings = walker3d::integrate::Settings {
+    use walker3d::mechanics::orbit::{half_cycle, Apex};
+    let settings = walker3d::mechanics::integrate::Settings {
         rtol: 1e-13,
         atol: 1e-14,
     };
-    let k = walker3d::dynamics::Constants::new(&gait.params);
+    let k = walker3d::mechanics::dynamics::Constants::new(&gait.params);
     let x0 = gait.orbit.apex.to_array();
     let map = |x: &[f64; 5]| {
         let hc = half_cycle(

@@ -98,8 +98,8 @@
 //! independent model: its virtual-power force equals the docs' closed form (3) to
 //! 6e-16 BW, and its conservative walk holds the energy to 3e-16 relative.
 
-use walker3d::gait::Control;
-use walker3d::orbit::Apex;
+use walker3d::mechanics::gait::Control;
+use walker3d::mechanics::orbit::Apex;
 use walker3d::{DeckInput, Outputs, Params, Placement, Tolerances, Walker};
 
 const LEFT: usize = 0;

@@ -4,7 +4,7 @@
 //! 2.5 m/s² from 1.5 to 3.5 Hz; beyond what it can walk on it stops and stands, its
 //! weight on its feet, and the walk goes on (or ends, with `end_on_fall`).
 
-use walker3d::standing::StopReason;
+use walker3d::balance::standing::StopReason;
 use walker3d::{DeckInput, Params, Walker, WalkerError};
 
 const DT: f64 = 1e-3;

@@ -5,7 +5,7 @@
 use std::path::PathBuf;
 
 use nalgebra::Vector3;
-use walker3d::{csv, DeckInput, Outputs, Params, Walker};
+use walker3d::{analysis::csv, DeckInput, Outputs, Params, Walker};
 
 /// Outputs every `every` seconds over `duration`, advancing in steps of `dt`.
 fn sampled(dt: f64, every: f64, duration: f64) -> Vec<Outputs> {

@@ -66,9 +66,9 @@
 //! a leg lifts off when its force crosses zero downwards; the apex (ż crossing zero
 //! downwards in single support after a liftoff) ends a half cycle.
 
-use walker3d::dynamics::{Constants, Leg};
-use walker3d::gait::GaitEvent;
-use walker3d::integrate::{self, Core, Flow, Observer, Settings};
+use walker3d::mechanics::dynamics::{Constants, Leg};
+use walker3d::mechanics::gait::GaitEvent;
+use walker3d::mechanics::integrate::{self, Core, Flow, Observer, Settings};
 use walker3d::{Deck, Outputs, Params, Tolerances, Walker};
 
 const LEFT: usize = 0;

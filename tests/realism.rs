@@ -9,8 +9,8 @@
 //! misses them (vertical peaks, stance time, lateral force), is docs/model.md §10's
 //! business, not these tests'.
 
-use walker3d::metrics::{harmonic, Foot, GaitMetrics};
-use walker3d::{csv, Outputs, Params, Walker};
+use walker3d::analysis::metrics::{harmonic, Foot, GaitMetrics};
+use walker3d::{analysis::csv, Outputs, Params, Walker};
 
 /// Six seconds of a settled walk sampled at 1 kHz.
 fn settled_walk(params: Params) -> Vec<Outputs> {

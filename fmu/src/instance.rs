@@ -253,7 +253,7 @@ impl Instance {
 
     /// When and why the walker stopped walking (`None` while it walks or before it
     /// exists).
-    pub fn stopped(&self) -> Option<walker3d::standing::Stop> {
+    pub fn stopped(&self) -> Option<walker3d::balance::standing::Stop> {
         self.walker.as_ref().and_then(|w| w.stopped())
     }
 

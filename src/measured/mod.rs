@@ -2,7 +2,7 @@
 //! force-plate `.forces` text format of the BMClab/BMC repository (Marcos Duarte,
 //! Laboratory of Biomechanics and Motor Control, UFABC; CC-BY-4.0), the OpenSim
 //! storage files of Schreiber & Moissenet (2019) ([`mot`], [`schreiber`]), and the
-//! assembly of the plates' forces into the two feet's series that [`crate::metrics`]
+//! assembly of the plates' forces into the two feet's series that [`crate::analysis::metrics`]
 //! analyses. Every reader gives a [`ForceRecord`] in the project's axes.
 //!
 //! # The format
@@ -40,6 +40,7 @@
 //! record in push-off) has a small mean force of the wrong sign.
 
 pub mod data_dir;
+pub mod fit;
 pub mod mot;
 pub mod plain;
 pub mod schreiber;
@@ -47,7 +48,9 @@ pub mod schreiber;
 use std::fmt;
 use std::path::{Path, PathBuf};
 
-use crate::metrics::{analysis_window, Foot, FootSeries, ForceSeries, GaitMetrics, MetricsError, Window};
+use crate::analysis::metrics::{
+    analysis_window, Foot, FootSeries, ForceSeries, GaitMetrics, MetricsError, Window,
+};
 
 /// Vertical force above which a plate is stepped on, N (a usual force-plate threshold;
 /// at the 450 Hz of `walk1.forces` it moves no event by a sample against 5 or 10 N).
@@ -364,7 +367,7 @@ impl ForceRecord {
     /// Assembles the two feet's series from the stances on the named plates (each
     /// foot's force is its plate's force during its stance, zero elsewhere; contact is
     /// the stance) and estimates the body weight: the mean total vertical force of the
-    /// named plates over the analysis window of [`crate::metrics`], a whole number of
+    /// named plates over the analysis window of [`crate::analysis::metrics`], a whole number of
     /// strides in which every foot on the ground is on a plate (over a whole stride of
     /// steady walking, the mean vertical GRF is the weight).
     pub fn walk(&self, plates: &[usize]) -> Result<MeasuredWalk, MeasuredError> {
@@ -429,7 +432,7 @@ pub struct PlateStance {
     pub votes_with_majority: bool,
 }
 
-/// A measured walk made ready for [`crate::metrics`].
+/// A measured walk made ready for [`crate::analysis::metrics`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct MeasuredWalk {
     pub series: ForceSeries,

@@ -96,7 +96,7 @@ impl ForceRecord {
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
-    use crate::metrics::Foot;
+    use crate::analysis::metrics::Foot;
 
     /// A walk of the model written as a table, read back: the feet's stances are where
     /// the model has them, and body weights scale as said.

@@ -199,7 +199,7 @@ pub(crate) mod tests {
             .join("data")
             .join(crate::measured::data_dir::SCHREIBER_DIR)
     }
-    use crate::metrics::Foot;
+    use crate::analysis::metrics::Foot;
 
     /// What every trial of the published dataset must satisfy, read from the data.
     #[test]

@@ -9,7 +9,7 @@
 
 use std::time::Duration;
 
-use walker3d::fit::Target;
+use walker3d::measured::fit::Target;
 use walker3d::measured::schreiber::read_trial;
 use walker3d::variables::{by_name, Access};
 use walker3d::Params;

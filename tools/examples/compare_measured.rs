@@ -14,8 +14,8 @@ use std::path::Path;
 
 use plotters::prelude::*;
 use plotters::style::FontStyle;
+use walker3d::analysis::metrics::{Foot, FootSeries, ForceSeries, GaitMetrics, Stance, StanceMetrics};
 use walker3d::measured::{data_dir, ForceRecord, MeasuredWalk, WALK1_PLATES};
-use walker3d::metrics::{Foot, FootSeries, ForceSeries, GaitMetrics, Stance, StanceMetrics};
 use walker3d::{Params, Walker};
 
 /// Walking time before the record starts, s, and the recorded time, s.

@@ -2,7 +2,7 @@
 //! (population 100, mutation rate 0.01, 50 generations, seeded) minimising the RMSE of
 //! the vertical force in body weights ([`Search::default`], the paper's), or a
 //! three-axis RMSE with weights (the command line's default, chosen from the data:
-//! docs/validation.md), over the fitness of `walker3d::fit`, with candidates evaluated
+//! docs/validation.md), over the fitness of `walker3d::measured::fit`, with candidates evaluated
 //! in parallel (rayon).
 //!
 //! The genetic algorithm is `metaheuristics-nature`'s real-coded GA (RGA), a maintained
@@ -14,10 +14,10 @@
 use argmin::core::State;
 use metaheuristics_nature as mh;
 use serde::Serialize;
-use walker3d::fit::{model_footfall, Errors, Stance, Target};
-use walker3d::footfall::Load;
-use walker3d::gait_solve::Effort;
+use walker3d::analysis::footfall::Load;
+use walker3d::measured::fit::{model_footfall, Errors, Stance, Target};
 use walker3d::variables::{by_name, Access};
+use walker3d::walker::gait_solve::Effort;
 use walker3d::Params;
 
 /// The parameters a fit moves, by FMU name, and their search bounds: wide around
@@ -138,7 +138,7 @@ pub struct Fit {
     /// What the trial says: its speed (where known), step frequency and body mass.
     pub measured: Measured,
     /// The load of the measured footfalls and of the fitted model's, each repeated at
-    /// the trial's step frequency (`walker3d::footfall`).
+    /// the trial's step frequency (`walker3d::analysis::footfall`).
     pub measured_load: Load,
     pub model_load: Option<Load>,
     #[serde(skip)]
@@ -474,7 +474,7 @@ pub fn fits_in(text: &str, origin: &str) -> Result<Vec<(String, serde_json::Valu
 /// what the identification tests fit back.
 pub fn synthetic_target(name: &str, truth: &Params, noise: f64, seed: u64) -> Target {
     let dt = 1e-3;
-    let stance = walker3d::fit::model_stance(truth, dt).expect("the truth has a gait");
+    let stance = walker3d::measured::fit::model_stance(truth, dt).expect("the truth has a gait");
     let mut state = seed.max(1);
     let mut uniform = move || {
         state ^= state << 13;
@@ -496,8 +496,8 @@ pub fn synthetic_target(name: &str, truth: &Params, noise: f64, seed: u64) -> Ta
         truth.f_step,
         dt,
         vec![
-            (walker3d::metrics::Foot::Left, left),
-            (walker3d::metrics::Foot::Right, right),
+            (walker3d::analysis::metrics::Foot::Left, left),
+            (walker3d::analysis::metrics::Foot::Right, right),
         ],
     )
 }

@@ -7,12 +7,12 @@ use std::time::Instant;
 use std::path::PathBuf;
 
 use clap::{Parser, Subcommand};
-use walker3d::fit::Target;
 use walker3d::measured::data_dir::{schreiber_dir, walk1_file};
+use walker3d::measured::fit::Target;
 use walker3d::measured::plain::ForceUnit;
 use walker3d::measured::schreiber::{read_dataset, read_trial};
 use walker3d::measured::ForceRecord;
-use walker3d::{csv, Outputs, Params, Tolerances, Walker};
+use walker3d::{analysis::csv, Outputs, Params, Tolerances, Walker};
 use walker3d_tools::calibrate::{self, Fitness, Method, Search};
 use walker3d_tools::options::{variables_help, DataOption, RunOptions};
 use walker3d_tools::{plot, report, summary};

@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use plotters::prelude::*;
-use walker3d::csv::{column, row, Row};
+use walker3d::analysis::csv::{column, row, Row};
 use walker3d::Outputs;
 
 pub(crate) fn register_font() {
@@ -156,13 +156,13 @@ pub fn plot_rows(path: &Path, rows: &[Row], title: &str) -> Result<(), PlotError
 /// fore-aft, lateral). The model's right foot is its left mirrored.
 pub fn plot_fit(
     path: &Path,
-    measured: &[(walker3d::metrics::Foot, walker3d::fit::Stance)],
-    model: &walker3d::fit::Stance,
+    measured: &[(walker3d::analysis::metrics::Foot, walker3d::measured::fit::Stance)],
+    model: &walker3d::measured::fit::Stance,
     weight: f64,
     title: &str,
 ) -> Result<(), PlotError> {
-    use walker3d::fit::Stance;
-    use walker3d::metrics::Foot;
+    use walker3d::analysis::metrics::Foot;
+    use walker3d::measured::fit::Stance;
     let mirrored = model.mirrored();
     let series = |s: &Stance, axis: usize| -> Vec<(f64, f64)> {
         s.force

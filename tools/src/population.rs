@@ -64,11 +64,11 @@ use plotters::prelude::*;
 use serde::Serialize;
 use serde_json::Value;
 use statrs::distribution::{ContinuousCDF, StudentsT};
-use walker3d::fit::{errors, model_footfall, Target, FIT_EFFORT};
-use walker3d::footfall::Load;
-use walker3d::gait_solve::Effort;
+use walker3d::analysis::footfall::Load;
+use walker3d::measured::fit::{errors, model_footfall, Target, FIT_EFFORT};
 use walker3d::measured::schreiber::read_trial;
 use walker3d::variables::{by_name, Access, VARIABLES};
+use walker3d::walker::gait_solve::Effort;
 use walker3d::Params;
 
 use crate::calibrate::{Fit, Fitness, Measured, Search, FITTED};

@@ -42,7 +42,7 @@ use std::time::Instant;
 use plotters::prelude::*;
 use rayon::prelude::*;
 use serde::Serialize;
-use walker3d::fit::Target;
+use walker3d::measured::fit::Target;
 use walker3d::measured::schreiber::read_trial;
 use walker3d::variables::{by_name, Access};
 use walker3d::Params;

@@ -2,13 +2,13 @@
 //! in the force peaks, valley, stance, double support, braking, propulsion, lateral
 //! peak and the load factors, as a markdown table (`loads.md`) and a figure of model
 //! against measurement per quantity (`loads.png`), written by `walker3d fit` beside
-//! fits.json. Each quantity is the mean of the two feet's (`walker3d::footfall`); the
+//! fits.json. Each quantity is the mean of the two feet's (`walker3d::analysis::footfall`); the
 //! load factors are those of the footfalls repeated at the trial's step frequency.
 
 use std::path::Path;
 
 use plotters::prelude::*;
-use walker3d::footfall::Load;
+use walker3d::analysis::footfall::Load;
 
 use crate::calibrate::Fit;
 use crate::plot::PlotError;
@@ -237,7 +237,7 @@ mod tests {
     use super::*;
 
     use crate::calibrate::{Measured, Search};
-    use walker3d::fit::model_stance;
+    use walker3d::measured::fit::model_stance;
     use walker3d::Params;
 
     /// A fit whose model load is `model` against the measured `measured`.

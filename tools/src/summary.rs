@@ -1,7 +1,7 @@
 //! The gait measures of a walk in words, as the walk commands print them.
 
-use walker3d::csv::{column, force_series_of_rows, Row};
-use walker3d::metrics::GaitMetrics;
+use walker3d::analysis::csv::{column, force_series_of_rows, Row};
+use walker3d::analysis::metrics::GaitMetrics;
 
 /// The gait measures of rows sampled uniformly (the first second, where the walker
 /// settles, left out), as the main commands print them.

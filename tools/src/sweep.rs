@@ -2,8 +2,8 @@
 //! parameters, by their FMU names, take evenly spaced values; the others keep their
 //! defaults or the values `--set` gives. At each point the model's periodic gait is
 //! solved and its left foot's stance taken from touchdown to liftoff
-//! (`walker3d::fit::model_footfall`, the right foot's is its mirror image); the load
-//! of the two footfalls repeated at the step frequency (`walker3d::footfall::Load`)
+//! (`walker3d::measured::fit::model_footfall`, the right foot's is its mirror image); the load
+//! of the two footfalls repeated at the step frequency (`walker3d::analysis::footfall::Load`)
 //! gives the point's metrics.
 //!
 //! # Grid
@@ -12,7 +12,7 @@
 //! in x-major order: point j has x_{j / n_y} and y_{j mod n_y}. Points are independent
 //! and are evaluated in parallel; the result keeps the grid's order.
 //!
-//! # Metrics of a point (forces in body weights G = m g; `walker3d::metrics`)
+//! # Metrics of a point (forces in body weights G = m g; `walker3d::analysis::metrics`)
 //! * stance time = samples × dt from touchdown to liftoff; double support per step =
 //!   stance time − 1 / f_step;
 //! * first vertical peak = max F_z over the stance's first half, second = max over its
@@ -33,10 +33,10 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use rayon::prelude::*;
-use walker3d::fit::{model_footfall, Stance};
-use walker3d::footfall::Load;
-use walker3d::gait_solve::Effort;
+use walker3d::analysis::footfall::Load;
+use walker3d::measured::fit::{model_footfall, Stance};
 use walker3d::variables::{Access, Variable, VARIABLES};
+use walker3d::walker::gait_solve::Effort;
 use walker3d::Params;
 
 use crate::options::{parse_setting, Setting, Value};

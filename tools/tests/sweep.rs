@@ -32,7 +32,7 @@ fn strictly_rising(values: &[f64]) -> bool {
 }
 
 /// Whether the vertical force has two humps: a valley clearly below both peaks (a
-/// single hump's valley is its lower peak, `walker3d::metrics`). Measured: one hump
+/// single hump's valley is its lower peak, `walker3d::analysis::metrics`). Measured: one hump
 /// gives a difference of 0 exactly, the shallowest two humps here 0.013 BW.
 fn two_humps(o: &Outcome) -> bool {
     let f = &o.load.left;

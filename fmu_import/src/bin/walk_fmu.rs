@@ -11,7 +11,7 @@ use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation, Common};
 use fmi::schema::fmi2::{Causality, ScalarVariableElement};
 use fmi::traits::FmiImport;
-use walker3d::csv;
+use walker3d::analysis::csv;
 use walker3d::variables::Kind;
 use walker3d_tools::options::{variables_help, RunOptions, Value};
 use walker3d_tools::{plot, summary};

@@ -4,9 +4,9 @@
 use std::io::Write;
 use std::path::Path;
 
-use crate::metrics::{FootSeries, ForceSeries};
-use crate::outputs::Outputs;
+use crate::analysis::metrics::{FootSeries, ForceSeries};
 use crate::variables::{columns, COLUMNS};
+use crate::walker::outputs::Outputs;
 
 /// One sample: the value of each column of [`columns`], in its order.
 pub type Row = [f64; COLUMNS];
@@ -69,7 +69,7 @@ pub fn read_csv(path: &Path) -> std::io::Result<(Vec<String>, Vec<Vec<f64>>)> {
     Ok((header, rows))
 }
 
-/// The per-foot forces of uniformly sampled outputs, for [`crate::metrics`].
+/// The per-foot forces of uniformly sampled outputs, for [`crate::analysis::metrics`].
 pub fn force_series(rows: &[Outputs]) -> ForceSeries {
     force_series_of_rows(&rows.iter().map(row).collect::<Vec<_>>())
 }

@@ -6,12 +6,12 @@
 
 use nalgebra::{Complex, DMatrix, DVector};
 
-use crate::dynamics::Constants;
-use crate::dynamics::Leg;
-use crate::gait::Control;
-use crate::gait::Phase;
-use crate::integrate::Settings;
-use crate::orbit::{half_cycle_in, Apex, GaitError, Orbit};
+use crate::mechanics::dynamics::Constants;
+use crate::mechanics::dynamics::Leg;
+use crate::mechanics::gait::Control;
+use crate::mechanics::gait::Phase;
+use crate::mechanics::integrate::Settings;
+use crate::mechanics::orbit::{half_cycle_in, Apex, GaitError, Orbit};
 
 /// Size of the feedback state: the apex state (d_x, d_y, d_z, w_x, w_y; mirrored) and
 /// how late the apex is against the pace, τ.
@@ -276,8 +276,8 @@ mod tests {
     use nalgebra::{DMatrix, Rotation3};
 
     use super::*;
-    use crate::gait_solve::Gait;
     use crate::params::{Params, Tolerances};
+    use crate::walker::gait_solve::Gait;
 
     /// The positive root of the scalar DARE p = q + a²p − a²b²p²/(r + b²p), i.e. of
     /// b²p² + (r(1 − a²) − q b²) p − q r = 0, and the gain k = b p a / (r + b² p).

@@ -21,7 +21,7 @@
 //!
 //! the integrals over each footfall (a stance longer than a cycle wraps, which the sum
 //! over n does for it). The load factor of a sine at ν_j is α = 2|c_j| / G, the
-//! convention of `crate::metrics`: vertically and fore-aft at i f (j = 2i), laterally at
+//! convention of `crate::analysis::metrics`: vertically and fore-aft at i f (j = 2i), laterally at
 //! (i − ½) f (j = 2i − 1), i = 1, 2, 3. c_0 / G is the mean vertical force in body
 //! weights: 1 when each step's vertical impulse is the body weight times the step
 //! period, as on any periodic walk. The integrals are sums over the samples (rectangle
@@ -31,7 +31,7 @@ use std::f64::consts::PI;
 
 use serde::{Deserialize, Serialize};
 
-use crate::metrics::Footfall;
+use crate::analysis::metrics::Footfall;
 
 /// The load of a pedestrian repeating one footfall of each foot.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -94,7 +94,7 @@ impl Load {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::metrics::{FootSeries, ForceSeries, GaitMetrics};
+    use crate::analysis::metrics::{FootSeries, ForceSeries, GaitMetrics};
 
     /// A stance of `n` samples: a two-humped vertical force, braking then propulsion,
     /// a medial lateral force of sign `side`.
@@ -113,7 +113,7 @@ mod tests {
     fn the_load_of_two_footfalls_equals_the_dft_of_the_walk_they_repeat() {
         // A walk that repeats the footfalls exactly: 25 steps of 500 samples at 1 ms
         // (2 Hz), stances of 620 samples. Its record's load factors by the DFT over a
-        // window of whole cycles (crate::metrics) are an independent computation.
+        // window of whole cycles (crate::analysis::metrics) are an independent computation.
         let (dt, step, length) = (1e-3, 500, 620);
         let (left, right) = (stance(length, -1.0), stance(length, 1.0));
         let n = 26 * step + length;

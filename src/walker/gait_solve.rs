@@ -7,16 +7,16 @@ use std::sync::Arc;
 
 use nalgebra::{Vector2, Vector3};
 
-use crate::angles::{leg_angle_rates, leg_angles, leg_from_angles};
-use crate::control::Feedback;
-use crate::dynamics::{Constants, Reflex};
-use crate::gait::Control;
-use crate::integrate::Settings;
-use crate::orbit::{self, Apex, GaitError, Orbit, OrbitSpec};
+use crate::balance::reflex::StanceReference;
+use crate::balance::step_control::Feedback;
+use crate::mechanics::angles::{leg_angle_rates, leg_angles, leg_from_angles};
+use crate::mechanics::dynamics::{Constants, Reflex};
+use crate::mechanics::gait::Control;
+use crate::mechanics::integrate::Settings;
+use crate::mechanics::orbit::{self, Apex, GaitError, Orbit, OrbitSpec};
 use crate::params::{Params, Tolerances};
-use crate::reflex::StanceReference;
 use crate::variables::{Access, VARIABLES};
-use crate::walker::WalkerError;
+use crate::walker::error::WalkerError;
 
 /// The solved periodic gait and the feedback that holds the walker on it; shared
 /// (read-only) by every walker built from the same parameters.

@@ -4,12 +4,12 @@
 
 use nalgebra::{Rotation2, Vector2, Vector3};
 
-use crate::angles::leg_angles;
-use crate::deck::Deck;
-use crate::dynamics::{com, com_velocity, foot, ix, leg_state, Constants, Leg, StateVec};
-use crate::gait::Phase;
+use crate::balance::standing::{Body, StopReason};
+use crate::mechanics::angles::leg_angles;
+use crate::mechanics::deck::Deck;
+use crate::mechanics::dynamics::{com, com_velocity, foot, ix, leg_state, Constants, Leg, StateVec};
+use crate::mechanics::gait::Phase;
 use crate::params::Placement;
-use crate::standing::{Body, StopReason};
 
 /// One foot's share of the outputs.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]

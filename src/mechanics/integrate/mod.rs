@@ -20,9 +20,9 @@ mod events;
 mod stepper;
 mod tableau;
 
-use crate::deck::Deck;
-use crate::dynamics::{self, rhs, rhs_of_legs, Constants, StateVec, Support};
-use crate::gait::{
+use crate::mechanics::deck::Deck;
+use crate::mechanics::dynamics::{self, rhs, rhs_of_legs, Constants, StateVec, Support};
+use crate::mechanics::gait::{
     armed_events, event_value, event_values, Control, Fall, GaitEvent, Landing, Phase, MAX_EVENTS,
 };
 use events::{fire, Burst};
@@ -82,7 +82,7 @@ impl std::fmt::Display for IntegrationError {
             } => write!(
                 f,
                 "the walker fell at t = {t:.6} s: the {leg:?} leg was compressed below {} of its rest length",
-                crate::gait::COLLAPSE_FRACTION
+                crate::mechanics::gait::COLLAPSE_FRACTION
             ),
             IntegrationError::Fell {
                 t,

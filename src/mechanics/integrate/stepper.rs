@@ -3,8 +3,8 @@
 
 use super::tableau::{dopri5_coefficients, Tableau};
 use super::Settings;
-use crate::dynamics::{StateVec, DYNAMIC, N};
-use crate::gait::MAX_EVENTS;
+use crate::mechanics::dynamics::{StateVec, DYNAMIC, N};
+use crate::mechanics::gait::MAX_EVENTS;
 
 /// Largest step the integrator may take, s (well below a stance phase: longer steps
 /// locate an apex, where v_z is flat, to no better than 1e-8 s on the reflex walker).

@@ -2,56 +2,33 @@
 //! a time step with the deck's motion, read its [`Outputs`]; save and restore its
 //! whole state exactly.
 
+mod error;
+pub mod gait_solve;
+pub mod outputs;
+mod sampling;
+
 use std::sync::Arc;
 
 use nalgebra::{Vector2, Vector3};
 use serde::{Deserialize, Serialize};
 
-use crate::deck::{Deck, DeckInput};
-use crate::dynamics::{self, com, foot, ix, Constants, Leg, StateVec};
-use crate::gait::{Control, GaitEvent, Phase};
-use crate::gait_solve::Gait;
-use crate::integrate::{self, Core, Flow, IntegrationError, Observer, Reached, Settings};
-use crate::orbit::Apex;
-use crate::outputs::{self, Frame, Instant, Outputs};
+use crate::balance::standing::{Body, Stop, StopReason};
+use crate::mechanics::deck::{Deck, DeckInput};
+use crate::mechanics::dynamics::{self, com, foot, ix, Constants, Leg, StateVec};
+use crate::mechanics::gait::{Control, GaitEvent, Phase};
+use crate::mechanics::integrate::{self, Core, Flow, Observer, Reached, Settings};
+use crate::mechanics::orbit::Apex;
 use crate::params::{ParamError, Params, Placement, Range, Tolerances};
-use crate::sampling::{NoSamples, SampleSink, Samples};
-use crate::standing::{Body, Stop, StopReason};
+use crate::walker::outputs::{Frame, Instant, Outputs};
+pub use error::WalkerError;
+use gait_solve::Gait;
+use sampling::{NoSamples, SampleSink};
 
 /// Time constant with which the walker's sense of its frame follows the deck's
 /// vertical velocity, s: long against a step, so that the step timing (the apex) is
 /// the walker's own on a deck that oscillates, and the deck's on one that drifts.
 pub const FRAME_LAG: f64 = 1.0;
 
-/// Why a walker could not be built or advanced.
-#[derive(Clone, Debug, PartialEq)]
-pub enum WalkerError {
-    Param(ParamError),
-    /// No periodic gait exists for these parameters; the message says what to change.
-    NoGait(String),
-    /// The walk ended (a fall) or the integrator failed; the state is as before the call.
-    Walk(IntegrationError),
-    /// A bad argument to a call (a time step or deck input that is not finite).
-    Input(String),
-}
-
-impl std::fmt::Display for WalkerError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            WalkerError::Param(e) => write!(f, "{e}"),
-            WalkerError::NoGait(s) | WalkerError::Input(s) => write!(f, "{s}"),
-            WalkerError::Walk(e) => write!(f, "{e}"),
-        }
-    }
-}
-
-impl std::error::Error for WalkerError {}
-
-impl From<ParamError> for WalkerError {
-    fn from(e: ParamError) -> Self {
-        WalkerError::Param(e)
-    }
-}
 
 /// The walker's whole dynamic state: plain data. Restoring it continues bit-identically.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -187,7 +164,7 @@ impl ApexRecord {
     }
 
     /// The feedback state (apex state and lateness against the pace) as one vector.
-    pub fn feedback_state(&self) -> [f64; crate::control::STATE] {
+    pub fn feedback_state(&self) -> [f64; crate::balance::step_control::STATE] {
         let a = self.apex.to_array();
         [a[0], a[1], a[2], a[3], a[4], self.timing]
     }
@@ -779,5 +756,57 @@ impl Observer for Watch<'_> {
     fn sample(&mut self, t: f64, y: &StateVec, core: &Core) {
         self.samples
             .take(t, y, &core.phase, &core.control, self.steps, core.liftoff_loss);
+    }
+}
+
+/// The outputs of a free run, sampled every `dt` from the dense output.
+struct Samples<'a> {
+    walker: Walker,
+    t0: f64,
+    dt: f64,
+    next: u64,
+    count: u64,
+    sink: &'a mut dyn FnMut(&Outputs),
+}
+
+impl SampleSink for Samples<'_> {
+    fn next_time(&self) -> Option<f64> {
+        (self.next <= self.count).then_some(self.t0 + self.next as f64 * self.dt)
+    }
+    fn take(
+        &mut self,
+        t: f64,
+        y: &StateVec,
+        phase: &Phase,
+        control: &Control,
+        steps: u64,
+        liftoff_loss: f64,
+    ) {
+        let w = &self.walker;
+        let out = w.outputs_at(&Instant {
+            time: t,
+            y,
+            phase,
+            swing_leg: w.swing_leg(control.alpha),
+            deck: &Deck::STILL,
+            displacement: Vector3::zeros(),
+            on_structure: true,
+            standing: None,
+            steps,
+            liftoff_loss,
+        });
+        (self.sink)(&out);
+        self.next += 1;
+    }
+    fn idle_until(&mut self, t: f64) {
+        while let Some(ts) = self.next_time() {
+            if ts > t {
+                break;
+            }
+            let mut out = self.walker.outputs();
+            out.time = ts;
+            (self.sink)(&out);
+            self.next += 1;
+        }
     }
 }

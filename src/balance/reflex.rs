@@ -6,11 +6,11 @@
 
 use nalgebra::Vector2;
 
-use crate::deck::Deck;
-use crate::dynamics::{legs, Constants, Leg, StateVec};
-use crate::gait::{GaitEvent, Phase};
-use crate::integrate::{advance, Core, Flow, Observer, Settings};
-use crate::orbit::{GaitError, Orbit};
+use crate::mechanics::deck::Deck;
+use crate::mechanics::dynamics::{legs, Constants, Leg, StateVec};
+use crate::mechanics::gait::{GaitEvent, Phase};
+use crate::mechanics::integrate::{advance, Core, Flow, Observer, Settings};
+use crate::mechanics::orbit::{GaitError, Orbit};
 
 /// Points of the Chebyshev interpolation of each piece: the rate is smooth inside a
 /// piece, and its series converges to round-off within about 24 terms at the defaults

@@ -4,8 +4,8 @@
 
 use nalgebra::Vector2;
 
-use crate::deck::Deck;
-use crate::dynamics::{
+use crate::mechanics::deck::Deck;
+use crate::mechanics::dynamics::{
     self, com, com_velocity, ix, leg_state, set_foot, Constants, Leg, Legs, StateVec, Support,
 };
 

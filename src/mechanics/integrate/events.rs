@@ -3,9 +3,9 @@
 //! burst of events, a walker that has lost its footing).
 
 use super::{Core, Flow, IntegrationError, Observer, Reached};
-use crate::deck::Deck;
-use crate::dynamics::Constants;
-use crate::gait::{apply_event, overdue_margin, Fall, GaitEvent, MAX_EVENTS};
+use crate::mechanics::deck::Deck;
+use crate::mechanics::dynamics::Constants;
+use crate::mechanics::gait::{apply_event, overdue_margin, Fall, GaitEvent, MAX_EVENTS};
 
 // `overdue` and `earliest` are `#[inline]` for the segment loop in the parent
 // module: the hint keeps them in its codegen unit, as before the split into files.

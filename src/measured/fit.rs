@@ -16,15 +16,15 @@
 
 use std::sync::Arc;
 
-use crate::deck::DeckInput;
-use crate::footfall::Load;
-use crate::gait::Control;
-use crate::gait_solve::{Effort, Gait};
+use crate::analysis::footfall::Load;
+use crate::analysis::metrics::{self, Foot, GaitMetrics, MetricsError};
 use crate::measured::schreiber::Trial;
 use crate::measured::MeasuredWalk;
-use crate::metrics::{self, Foot, GaitMetrics, MetricsError};
-use crate::orbit::Apex;
+use crate::mechanics::deck::DeckInput;
+use crate::mechanics::gait::Control;
+use crate::mechanics::orbit::Apex;
 use crate::params::{Params, Placement, Tolerances};
+use crate::walker::gait_solve::{Effort, Gait};
 use crate::walker::{Walker, WalkerError};
 
 /// How hard a candidate's gait is sought: the direct solve alone, with no advice on
@@ -259,7 +259,7 @@ impl Target {
 
     /// A measured walk: its complete stances, the body mass (the walk's estimate,
     /// weight / g, unless `mass` is given) and its step frequency (successive
-    /// touchdowns, `crate::metrics`).
+    /// touchdowns, `crate::analysis::metrics`).
     pub fn of_walk(name: &str, walk: &MeasuredWalk, mass: Option<f64>) -> Result<Self, MetricsError> {
         let series = &walk.series;
         let g = Params::default().g;
@@ -285,7 +285,7 @@ impl Target {
     }
 
     /// The measured load: the first stance of each foot repeated at the step
-    /// frequency (`crate::footfall`); a foot without a stance counts as none.
+    /// frequency (`crate::analysis::footfall`); a foot without a stance counts as none.
     pub fn measured_load(&self) -> Load {
         let first = |foot: Foot| {
             self.stances

@@ -5,10 +5,10 @@
 
 use nalgebra::{DMatrix, DVector, Vector2, Vector3};
 
-use crate::deck::Deck;
-use crate::dynamics::{com, com_velocity, foot, ix, set_foot, Constants, Leg, StateVec, N};
-use crate::gait::{Control, GaitEvent, Phase};
-use crate::integrate::{advance, Core, Flow, IntegrationError, Observer, Reached, Settings};
+use crate::mechanics::deck::Deck;
+use crate::mechanics::dynamics::{com, com_velocity, foot, ix, set_foot, Constants, Leg, StateVec, N};
+use crate::mechanics::gait::{Control, GaitEvent, Phase};
+use crate::mechanics::integrate::{advance, Core, Flow, IntegrationError, Observer, Reached, Settings};
 
 /// The state at an apex, relative to the stance foot and mirrored onto right-leg
 /// stance: leg vector d = r − C (m) and horizontal CoM velocity relative to the deck

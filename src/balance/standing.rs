@@ -9,10 +9,10 @@
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
-use crate::deck::Deck;
-use crate::dynamics::{com, com_velocity, foot, ix, Constants, Leg, StateVec};
-use crate::gait::Fall;
-use crate::integrate::IntegrationError;
+use crate::mechanics::deck::Deck;
+use crate::mechanics::dynamics::{com, com_velocity, foot, ix, Constants, Leg, StateVec};
+use crate::mechanics::gait::Fall;
+use crate::mechanics::integrate::IntegrationError;
 
 /// Vertical natural frequency and damping ratio of the standing body, Hz and 1.
 pub const VERTICAL_HZ: f64 = 5.0;
@@ -178,7 +178,7 @@ impl Body {
     fn rhs(&self, k: &Constants, t: f64, y: &StateVec, deck: &Deck) -> StateVec {
         let f = self.force(k, t, y, deck);
         let w = com_velocity(y) - deck.velocity;
-        let mut dy = [0.0; crate::dynamics::N];
+        let mut dy = [0.0; crate::mechanics::dynamics::N];
         dy[ix::R..ix::R + 3].copy_from_slice(&y[ix::V..ix::V + 3]);
         dy[ix::V] = f.x / self.m;
         dy[ix::V + 1] = f.y / self.m;

@@ -9,9 +9,9 @@ use nalgebra::{Vector2, Vector3};
 
 use std::sync::Arc;
 
-use crate::deck::Deck;
+use crate::balance::reflex::{StancePhase, StanceReference};
+use crate::mechanics::deck::Deck;
 use crate::params::Params;
-use crate::reflex::{StancePhase, StanceReference};
 
 /// Number of integrated states: r (3), v (3), the horizontal foot centres (2 + 2),
 /// and four energy integrals (damper loss, push-off work, work of the deck, work of
@@ -79,7 +79,7 @@ pub fn set_foot(y: &mut StateVec, leg: Leg, c: Vector2<f64>) {
 }
 
 /// The stance reflex: its damping coefficient c_r (N s/m) on the deviation of a leg's
-/// length rate from the periodic gait's at the same tilt (`crate::reflex`).
+/// length rate from the periodic gait's at the same tilt (`crate::balance::reflex`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Reflex {
     pub c: f64,
