@@ -1,6 +1,7 @@
 //! The walker's parameters: the paper's model constants, its initial state, the
 //! step frequency, the walker's placement on the structure and the numerical settings.
 
+use std::f64::consts::FRAC_PI_2;
 use std::fmt;
 
 use serde::{Deserialize, Serialize};
@@ -155,19 +156,19 @@ impl fmt::Display for ParamError {
 impl std::error::Error for ParamError {}
 
 impl Params {
-    /// Checks every parameter against its range; the error names the first bad one.
+    /// Checks every parameter against its range, then the rules between them
+    /// ([`CONSTRAINTS`]); the error names the first bad one.
     pub fn validate(&self) -> Result<(), ParamError> {
-        crate::variables::check_model(self)?;
-        // The foot must fit under the leg: the CoM stays above the foot's centre.
-        let r_max = 0.75 * self.l0;
-        if self.r_foot > r_max {
-            return Err(ParamError {
-                name: "R",
-                value: self.r_foot,
-                range: Range::closed(0.0, r_max, "m (at most 0.75 l0)"),
-            });
-        }
-        Ok(())
+        self.check_ranges()?;
+        CONSTRAINTS.iter().try_for_each(|c| (c.check)(self))
+    }
+
+    /// Checks each parameter against its range alone, as setting it does (an FMU in
+    /// initialization mode may hold parameters that break a rule between them until
+    /// the last is set).
+    pub fn check_ranges(&self) -> Result<(), ParamError> {
+        let mut copy = *self;
+        MODEL.iter().try_for_each(|d| d.check(*(d.field)(&mut copy)))
     }
 
     /// Leg damping coefficient c = 2 ζ sqrt(k m), N s/m.
@@ -201,9 +202,195 @@ pub struct Placement {
 impl Placement {
     /// Checks every placement parameter against its range; the error names it.
     pub fn validate(&self) -> Result<(), ParamError> {
-        crate::variables::check_placement(self)
+        let mut copy = *self;
+        PLACEMENT.iter().try_for_each(|d| d.check(*(d.field)(&mut copy)))
     }
 }
+
+/// A real quantity as the FMU and the command line name it: its name, allowed range
+/// (with its unit), description, and the field of `T` it is. The variable table
+/// (`crate::variables`) lists each with its value reference.
+pub struct Declared<T> {
+    pub name: &'static str,
+    pub range: Range,
+    pub description: &'static str,
+    pub field: fn(&mut T) -> &mut f64,
+}
+
+impl<T> Clone for Declared<T> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+impl<T> Copy for Declared<T> {}
+
+impl<T> Declared<T> {
+    /// Checks a value against the range; the error names the quantity.
+    pub fn check(&self, value: f64) -> Result<(), ParamError> {
+        if self.range.contains(value) {
+            Ok(())
+        } else {
+            Err(ParamError {
+                name: self.name,
+                value,
+                range: self.range,
+            })
+        }
+    }
+}
+
+const fn declared<T>(
+    name: &'static str,
+    range: Range,
+    field: fn(&mut T) -> &mut f64,
+    description: &'static str,
+) -> Declared<T> {
+    Declared {
+        name,
+        range,
+        description,
+        field,
+    }
+}
+
+const ANGLE: Range = Range::open(-FRAC_PI_2, FRAC_PI_2, "rad");
+
+/// The real model parameters, with physically meaningful bounds: a human body and
+/// leg, gravity of a planet one might walk on, angles of the chart.
+pub const MODEL: [Declared<Params>; 13] = [
+    declared("m", Range::closed(10.0, 300.0, "kg"), |p| &mut p.m, "Body mass"),
+    declared(
+        "k",
+        Range::closed(1_000.0, 200_000.0, "N/m"),
+        |p| &mut p.k,
+        "Leg stiffness",
+    ),
+    declared(
+        "zeta",
+        Range::closed(0.0, 0.5, "1"),
+        |p| &mut p.zeta,
+        "Leg damping ratio, c = 2 zeta sqrt(k m)",
+    ),
+    declared(
+        "l0",
+        Range::closed(0.3, 1.5, "m"),
+        |p| &mut p.l0,
+        "Leg rest length (CoM to foot centre)",
+    ),
+    declared(
+        "R",
+        Range::closed(0.0, 0.6, "m"),
+        |p| &mut p.r_foot,
+        "Foot (hemisphere) radius; at most 0.75 l0",
+    ),
+    declared(
+        "alpha0",
+        Range::open(0.0, FRAC_PI_2, "rad"),
+        |p| &mut p.alpha0,
+        "Impact (touch-down) angle of the swing leg from the vertical",
+    ),
+    declared(
+        "f_step",
+        Range::closed(0.5, 4.0, "Hz"),
+        |p| &mut p.f_step,
+        "Step frequency (steps per second)",
+    ),
+    declared(
+        "theta0",
+        ANGLE,
+        |p| &mut p.theta0,
+        "2D leg angle at the start apex; with phi0 sets the lateral offset l sin(theta0) sin(phi0)",
+    ),
+    declared("phi0", ANGLE, |p| &mut p.phi0, "3D leg angle at the start apex"),
+    declared(
+        "theta_dot0",
+        Range::closed(-20.0, 20.0, "rad/s"),
+        |p| &mut p.theta_dot0,
+        "2D leg angular velocity at the start apex (start of the periodic solve)",
+    ),
+    declared(
+        "phi_dot0",
+        Range::closed(-500.0, 500.0, "rad/s"),
+        |p| &mut p.phi_dot0,
+        "3D leg angular velocity at the start apex (start of the periodic solve)",
+    ),
+    declared(
+        "g",
+        Range::closed(1.0, 30.0, "m/s2"),
+        |p| &mut p.g,
+        "Gravitational acceleration",
+    ),
+    declared(
+        "zeta_reflex",
+        Range::closed(0.0, 1.0, "1"),
+        |p| &mut p.zeta_reflex,
+        "Damping ratio of the stance reflex on deviations from the gait's leg rate (with feedback)",
+    ),
+];
+
+/// The placement's parameters.
+pub const PLACEMENT: [Declared<Placement>; 4] = [
+    declared(
+        "x0",
+        Range::closed(-1e6, 1e6, "m"),
+        |p| &mut p.x0,
+        "Start position of the CoM's ground projection, structure x",
+    ),
+    declared(
+        "y0",
+        Range::closed(-1e6, 1e6, "m"),
+        |p| &mut p.y0,
+        "Start position of the CoM's ground projection, structure y",
+    ),
+    declared(
+        "heading",
+        Range::closed(-10.0, 10.0, "rad"),
+        |p| &mut p.heading,
+        "Walking direction in the structure's frame, from its x axis",
+    ),
+    declared(
+        "t_start",
+        Range::closed(0.0, 1e7, "s"),
+        |p| &mut p.t_start,
+        "Time at which the walker steps onto the structure (no load before)",
+    ),
+];
+
+/// The parameter called `name` of [`MODEL`].
+pub fn model_parameter(name: &str) -> Option<&'static Declared<Params>> {
+    MODEL.iter().find(|d| d.name == name)
+}
+
+/// A rule between parameters that their ranges alone do not state: the parameter it
+/// bounds, the rule as the FMU's documentation shows it, and its check.
+#[derive(Clone, Copy)]
+pub struct Constraint {
+    pub name: &'static str,
+    pub rule: &'static str,
+    pub why: &'static str,
+    pub check: fn(&Params) -> Result<(), ParamError>,
+}
+
+/// The largest foot radius, as a fraction of the leg's rest length.
+pub const MAX_FOOT_FRACTION: f64 = 0.75;
+
+/// Every rule between parameters.
+pub const CONSTRAINTS: &[Constraint] = &[Constraint {
+    name: "R",
+    rule: "R <= 0.75 l0",
+    why: "the foot fits under the leg: the CoM stays above the foot's centre",
+    check: |p| {
+        let r_max = MAX_FOOT_FRACTION * p.l0;
+        if p.r_foot > r_max {
+            return Err(ParamError {
+                name: "R",
+                value: p.r_foot,
+                range: Range::closed(0.0, r_max, "m (at most 0.75 l0)"),
+            });
+        }
+        Ok(())
+    },
+}];
 
 /// Integrator settings. The defaults hold the model's checks (energy to 1e-8,
 /// step-size independence to 1e-6 body weights) with margin.

@@ -5,10 +5,8 @@
 //! options, the CSV columns and `docs/variables.md` all come from it, so a variable
 //! added here appears everywhere, and nothing matches names by string elsewhere.
 
-use std::f64::consts::FRAC_PI_2;
-
-use crate::mechanics::deck::DeckInput;
-use crate::params::{ParamError, Params, Placement, Range};
+use crate::mechanics::deck::{DeckInput, INPUTS};
+use crate::params::{Declared, ParamError, Params, Placement, Range, MODEL, PLACEMENT};
 use crate::walker::outputs::Outputs;
 
 /// The FMI type of a variable.
@@ -233,37 +231,25 @@ const fn var(
     }
 }
 
-const fn model(
-    name: &'static str,
-    vr: u32,
-    range: Range,
-    field: fn(&mut Params) -> &mut f64,
-    description: &'static str,
-) -> Variable {
+const fn model(vr: u32, d: Declared<Params>) -> Variable {
     var(
-        name,
+        d.name,
         vr,
-        range.unit,
-        Some(range),
-        Access::Model(field),
-        description,
+        d.range.unit,
+        Some(d.range),
+        Access::Model(d.field),
+        d.description,
     )
 }
 
-const fn placement(
-    name: &'static str,
-    vr: u32,
-    range: Range,
-    field: fn(&mut Placement) -> &mut f64,
-    description: &'static str,
-) -> Variable {
+const fn placement(vr: u32, d: Declared<Placement>) -> Variable {
     var(
-        name,
+        d.name,
         vr,
-        range.unit,
-        Some(range),
-        Access::Placement(field),
-        description,
+        d.range.unit,
+        Some(d.range),
+        Access::Placement(d.field),
+        d.description,
     )
 }
 
@@ -276,20 +262,14 @@ const fn switch(
     var(name, vr, "", None, Access::Switch(field), description)
 }
 
-const fn input(
-    name: &'static str,
-    vr: u32,
-    range: Range,
-    field: fn(&mut DeckInput) -> &mut f64,
-    description: &'static str,
-) -> Variable {
+const fn input(vr: u32, d: Declared<DeckInput>) -> Variable {
     var(
-        name,
+        d.name,
         vr,
-        range.unit,
-        Some(range),
-        Access::Input(field),
-        description,
+        d.range.unit,
+        Some(d.range),
+        Access::Input(d.field),
+        d.description,
     )
 }
 
@@ -303,129 +283,28 @@ const fn output(
     var(name, vr, unit, None, Access::Real(read), description)
 }
 
-const ANGLE: Range = Range::open(-FRAC_PI_2, FRAC_PI_2, "rad");
-/// Deck motion beyond this is no structure a pedestrian walks on (a footbridge
-/// moves millimetres to centimetres, a long span a few metres).
-pub const DECK_DISPLACEMENT: Range = Range::closed(-10.0, 10.0, "m");
-pub const DECK_VELOCITY: Range = Range::closed(-10.0, 10.0, "m/s");
-
-/// Every variable. Ranges of the model's parameters are physically meaningful bounds:
-/// a human body and leg, gravity of a planet one might walk on, angles of the chart.
+/// Every variable. The parameters' and inputs' names, ranges and descriptions are
+/// declared beside their types (`crate::params::MODEL`, `PLACEMENT`,
+/// `crate::mechanics::deck::INPUTS`); this table gives each its value reference.
 pub const VARIABLES: &[Variable] = &[
     var("time", 0, "s", None, Access::Time, "Simulation time"),
     // The walker's parameters (docs/model.md).
-    model(
-        "m",
-        1,
-        Range::closed(10.0, 300.0, "kg"),
-        |p| &mut p.m,
-        "Body mass",
-    ),
-    model(
-        "k",
-        2,
-        Range::closed(1_000.0, 200_000.0, "N/m"),
-        |p| &mut p.k,
-        "Leg stiffness",
-    ),
-    model(
-        "zeta",
-        3,
-        Range::closed(0.0, 0.5, "1"),
-        |p| &mut p.zeta,
-        "Leg damping ratio, c = 2 zeta sqrt(k m)",
-    ),
-    model(
-        "l0",
-        4,
-        Range::closed(0.3, 1.5, "m"),
-        |p| &mut p.l0,
-        "Leg rest length (CoM to foot centre)",
-    ),
-    model(
-        "R",
-        5,
-        Range::closed(0.0, 0.6, "m"),
-        |p| &mut p.r_foot,
-        "Foot (hemisphere) radius",
-    ),
-    model(
-        "alpha0",
-        6,
-        Range::open(0.0, FRAC_PI_2, "rad"),
-        |p| &mut p.alpha0,
-        "Impact (touch-down) angle of the swing leg from the vertical",
-    ),
-    model(
-        "f_step",
-        7,
-        Range::closed(0.5, 4.0, "Hz"),
-        |p| &mut p.f_step,
-        "Step frequency (steps per second)",
-    ),
-    model(
-        "theta0",
-        8,
-        ANGLE,
-        |p| &mut p.theta0,
-        "2D leg angle at the start apex; with phi0 sets the lateral offset l sin(theta0) sin(phi0)",
-    ),
-    model(
-        "phi0",
-        9,
-        ANGLE,
-        |p| &mut p.phi0,
-        "3D leg angle at the start apex",
-    ),
-    model(
-        "theta_dot0",
-        10,
-        Range::closed(-20.0, 20.0, "rad/s"),
-        |p| &mut p.theta_dot0,
-        "2D leg angular velocity at the start apex (start of the periodic solve)",
-    ),
-    model(
-        "phi_dot0",
-        11,
-        Range::closed(-500.0, 500.0, "rad/s"),
-        |p| &mut p.phi_dot0,
-        "3D leg angular velocity at the start apex (start of the periodic solve)",
-    ),
-    model(
-        "g",
-        12,
-        Range::closed(1.0, 30.0, "m/s2"),
-        |p| &mut p.g,
-        "Gravitational acceleration",
-    ),
-    placement(
-        "x0",
-        13,
-        Range::closed(-1e6, 1e6, "m"),
-        |p| &mut p.x0,
-        "Start position of the CoM's ground projection, structure x",
-    ),
-    placement(
-        "y0",
-        14,
-        Range::closed(-1e6, 1e6, "m"),
-        |p| &mut p.y0,
-        "Start position of the CoM's ground projection, structure y",
-    ),
-    placement(
-        "heading",
-        15,
-        Range::closed(-10.0, 10.0, "rad"),
-        |p| &mut p.heading,
-        "Walking direction in the structure's frame, from its x axis",
-    ),
-    placement(
-        "t_start",
-        16,
-        Range::closed(0.0, 1e7, "s"),
-        |p| &mut p.t_start,
-        "Time at which the walker steps onto the structure (no load before)",
-    ),
+    model(1, MODEL[0]),
+    model(2, MODEL[1]),
+    model(3, MODEL[2]),
+    model(4, MODEL[3]),
+    model(5, MODEL[4]),
+    model(6, MODEL[5]),
+    model(7, MODEL[6]),
+    model(8, MODEL[7]),
+    model(9, MODEL[8]),
+    model(10, MODEL[9]),
+    model(11, MODEL[10]),
+    model(12, MODEL[11]),
+    placement(13, PLACEMENT[0]),
+    placement(14, PLACEMENT[1]),
+    placement(15, PLACEMENT[2]),
+    placement(16, PLACEMENT[3]),
     switch(
         "push_off",
         17,
@@ -438,13 +317,7 @@ pub const VARIABLES: &[Variable] = &[
         |p| &mut p.feedback,
         "Step-to-step balance feedback, a kept pace and the stance reflex",
     ),
-    model(
-        "zeta_reflex",
-        19,
-        Range::closed(0.0, 1.0, "1"),
-        |p| &mut p.zeta_reflex,
-        "Damping ratio of the stance reflex on deviations from the gait's leg rate (with feedback)",
-    ),
+    model(19, MODEL[12]),
     switch(
         "end_on_fall",
         26,
@@ -452,48 +325,12 @@ pub const VARIABLES: &[Variable] = &[
         "A walker that cannot walk on ends the simulation (true) or stops and stands (false)",
     ),
     // The structure's motion at the walker's contact, structure frame.
-    input(
-        "deck_dx",
-        20,
-        DECK_DISPLACEMENT,
-        |d| &mut d.displacement.x,
-        "Deck displacement x at the walker",
-    ),
-    input(
-        "deck_dy",
-        21,
-        DECK_DISPLACEMENT,
-        |d| &mut d.displacement.y,
-        "Deck displacement y at the walker",
-    ),
-    input(
-        "deck_dz",
-        22,
-        DECK_DISPLACEMENT,
-        |d| &mut d.displacement.z,
-        "Deck displacement z at the walker",
-    ),
-    input(
-        "deck_vx",
-        23,
-        DECK_VELOCITY,
-        |d| &mut d.velocity.x,
-        "Deck velocity x at the walker",
-    ),
-    input(
-        "deck_vy",
-        24,
-        DECK_VELOCITY,
-        |d| &mut d.velocity.y,
-        "Deck velocity y at the walker",
-    ),
-    input(
-        "deck_vz",
-        25,
-        DECK_VELOCITY,
-        |d| &mut d.velocity.z,
-        "Deck velocity z at the walker",
-    ),
+    input(20, INPUTS[0]),
+    input(21, INPUTS[1]),
+    input(22, INPUTS[2]),
+    input(23, INPUTS[3]),
+    input(24, INPUTS[4]),
+    input(25, INPUTS[5]),
     // Outputs, structure frame; the load on the structure is minus the GRF.
     output(
         "Fx",
@@ -753,34 +590,6 @@ pub fn columns() -> impl Iterator<Item = &'static Variable> {
     VARIABLES
         .iter()
         .filter(|v| matches!(v.causality(), Causality::Independent | Causality::Output))
-}
-
-/// Checks every real parameter of `params` against its range (each alone, as setting
-/// it does); the error names the first bad one.
-pub fn check_model(params: &Params) -> Result<(), ParamError> {
-    let mut copy = *params;
-    VARIABLES.iter().try_for_each(|v| match v.access {
-        Access::Model(field) => v.check(*field(&mut copy)),
-        _ => Ok(()),
-    })
-}
-
-/// [`check_model`] for the placement.
-pub fn check_placement(placement: &Placement) -> Result<(), ParamError> {
-    let mut copy = *placement;
-    VARIABLES.iter().try_for_each(|v| match v.access {
-        Access::Placement(field) => v.check(*field(&mut copy)),
-        _ => Ok(()),
-    })
-}
-
-/// [`check_model`] for the deck inputs.
-pub fn check_deck(deck: &DeckInput) -> Result<(), ParamError> {
-    let mut copy = *deck;
-    VARIABLES.iter().try_for_each(|v| match v.access {
-        Access::Input(field) => v.check(*field(&mut copy)),
-        _ => Ok(()),
-    })
 }
 
 /// A token that changes whenever the table does (FNV-1a of what each variable

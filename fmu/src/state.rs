@@ -6,7 +6,6 @@
 
 use serde::{Deserialize, Serialize};
 
-use walker3d::variables;
 
 use crate::instance::{FmiError, InstanceState, Mode};
 
@@ -80,9 +79,11 @@ impl InstanceState {
     pub(crate) fn checked(self) -> Result<Self, String> {
         // Each parameter as setting it checks it (a set whose gait cannot be solved is
         // a state an instance in initialization mode can have), and each input.
-        let ranges = variables::check_model(&self.params)
-            .and(variables::check_placement(&self.placement))
-            .and(variables::check_deck(&self.inputs));
+        let ranges = self
+            .params
+            .check_ranges()
+            .and(self.placement.validate())
+            .and(self.inputs.validate());
         ranges.map_err(|e| FmiError::from(e).to_string())?;
         if !(self.time.is_finite() && self.start_time.is_finite()) {
             return Err("a time is not finite".into());

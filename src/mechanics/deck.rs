@@ -5,7 +5,7 @@
 use nalgebra::{Vector2, Vector3};
 use serde::{Deserialize, Serialize};
 
-use crate::params::ParamError;
+use crate::params::{Declared, ParamError, Range};
 
 /// Deck motion over one integration interval, in the walker's frame: its height is
 /// z(t) = z_ref + v_z (t − t_ref), its horizontal displacement s(t) = s_ref + v_xy
@@ -73,37 +73,78 @@ impl DeckInput {
     /// names it (a deck that moves metres a step is no structure one walks on).
     #[inline]
     pub fn validate(&self) -> Result<(), ParamError> {
-        use crate::variables::{check_deck, DECK_DISPLACEMENT, DECK_VELOCITY};
         // Every step checks its input: the common case without a walk through the
-        // table, which names the bad input when there is one.
+        // declarations, which name the bad input when there is one.
         let fine = self.displacement.iter().all(|x| DECK_DISPLACEMENT.contains(*x))
             && self.velocity.iter().all(|x| DECK_VELOCITY.contains(*x));
         if fine {
             Ok(())
         } else {
-            check_deck(self)
+            let mut copy = *self;
+            INPUTS.iter().try_for_each(|d| d.check(*(d.field)(&mut copy)))
         }
     }
 }
+
+/// Deck motion beyond this is no structure a pedestrian walks on (a footbridge
+/// moves millimetres to centimetres, a long span a few metres).
+pub const DECK_DISPLACEMENT: Range = Range::closed(-10.0, 10.0, "m");
+pub const DECK_VELOCITY: Range = Range::closed(-10.0, 10.0, "m/s");
+
+/// The deck's motion at the walker's contact as inputs, structure frame.
+pub const INPUTS: [Declared<DeckInput>; 6] = [
+    Declared {
+        name: "deck_dx",
+        range: DECK_DISPLACEMENT,
+        description: "Deck displacement x at the walker",
+        field: |d| &mut d.displacement.x,
+    },
+    Declared {
+        name: "deck_dy",
+        range: DECK_DISPLACEMENT,
+        description: "Deck displacement y at the walker",
+        field: |d| &mut d.displacement.y,
+    },
+    Declared {
+        name: "deck_dz",
+        range: DECK_DISPLACEMENT,
+        description: "Deck displacement z at the walker",
+        field: |d| &mut d.displacement.z,
+    },
+    Declared {
+        name: "deck_vx",
+        range: DECK_VELOCITY,
+        description: "Deck velocity x at the walker",
+        field: |d| &mut d.velocity.x,
+    },
+    Declared {
+        name: "deck_vy",
+        range: DECK_VELOCITY,
+        description: "Deck velocity y at the walker",
+        field: |d| &mut d.velocity.y,
+    },
+    Declared {
+        name: "deck_vz",
+        range: DECK_VELOCITY,
+        description: "Deck velocity z at the walker",
+        field: |d| &mut d.velocity.z,
+    },
+];
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
-    fn the_quick_check_of_an_input_agrees_with_the_table_s() {
+    fn the_quick_check_of_an_input_agrees_with_the_declarations() {
         let values = [0.0, 9.99, -10.0, 10.0, 10.01, -1e300, f64::NAN, f64::INFINITY];
         for a in values {
-            for (i, axis) in (0..6).map(|i| (i, i % 3)) {
+            for (i, declared) in INPUTS.iter().enumerate() {
                 let mut deck = DeckInput::default();
-                if i < 3 {
-                    deck.displacement[axis] = a;
-                } else {
-                    deck.velocity[axis] = a;
-                }
-                let table = crate::variables::check_deck(&deck);
-                assert_eq!(deck.validate().is_ok(), table.is_ok(), "component {i} = {a}");
-                assert_eq!(format!("{:?}", deck.validate()), format!("{table:?}"));
+                *(declared.field)(&mut deck) = a;
+                let slow = declared.check(a);
+                assert_eq!(deck.validate().is_ok(), slow.is_ok(), "component {i} = {a}");
+                assert_eq!(format!("{:?}", deck.validate()), format!("{slow:?}"));
             }
         }
     }

@@ -14,8 +14,7 @@ use crate::mechanics::dynamics::{Constants, Reflex};
 use crate::mechanics::gait::Control;
 use crate::mechanics::integrate::Settings;
 use crate::mechanics::orbit::{self, Apex, GaitError, Orbit, OrbitSpec};
-use crate::params::{Params, Tolerances};
-use crate::variables::{Access, VARIABLES};
+use crate::params::{Params, Tolerances, MODEL};
 use crate::walker::error::WalkerError;
 
 /// The solved periodic gait and the feedback that holds the walker on it; shared
@@ -243,11 +242,9 @@ fn solve_direct_near(
 fn blend(a: &Params, b: &Params, lambda: f64) -> Params {
     let (mut a, mut b) = (*a, *b);
     let mut mixed = b;
-    for v in VARIABLES {
-        if let Access::Model(field) = v.access {
-            let (x, y) = (*field(&mut a), *field(&mut b));
-            *field(&mut mixed) = x + lambda * (y - x);
-        }
+    for d in &MODEL {
+        let (x, y) = (*(d.field)(&mut a), *(d.field)(&mut b));
+        *(d.field)(&mut mixed) = x + lambda * (y - x);
     }
     mixed
 }
