@@ -6,7 +6,6 @@
 
 use serde::{Deserialize, Serialize};
 
-
 use crate::instance::{FmiError, InstanceState, Mode};
 
 /// What the bytes start with, so that a foreign buffer is recognised as one.

@@ -3,6 +3,8 @@
 //! the bounce, and standing when walking cannot go on; the tuning of each in
 //! [`tuning`].
 
+pub mod pace;
 pub mod reflex;
 pub mod standing;
 pub mod step_control;
+pub mod tuning;

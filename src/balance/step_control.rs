@@ -6,10 +6,11 @@
 
 use nalgebra::{Complex, DMatrix, DVector};
 
+use crate::balance::pace::Pace;
+use crate::balance::tuning::StepControl;
 use crate::mechanics::dynamics::Constants;
 use crate::mechanics::dynamics::Leg;
 use crate::mechanics::gait::Control;
-use crate::mechanics::gait::Phase;
 use crate::mechanics::integrate::Settings;
 use crate::mechanics::orbit::{half_cycle_in, Apex, GaitError, Orbit};
 
@@ -22,11 +23,16 @@ pub const CONTROLS: usize = 3;
 /// The lateral part of the state: d_y, w_y.
 const LATERAL_STATES: [usize; 2] = [1, 4];
 
-/// Scales that make deviations comparable in the LQR cost: what counts as "large".
-const STATE_SCALE: [f64; STATE] = [0.01, 0.01, 0.005, 0.05, 0.05, 0.02];
-const CONTROL_SCALE: [f64; CONTROLS] = [0.02, 0.02, 0.05];
-/// Bounds of the feedback's excursion from the orbit's control (saturation).
-const CONTROL_LIMIT: [f64; CONTROLS] = [0.02, 0.08, 0.25];
+/// The LQR's scales as vectors over the whole state and every control. The lateral
+/// rows and columns and the step offset's are dropped before the Riccati equation is
+/// solved, so their entries (1) are immaterial.
+fn scales(tuning: &StepControl) -> ([f64; STATE], [f64; CONTROLS]) {
+    let (s, u) = (&tuning.state_scale, &tuning.control_scale);
+    (
+        [s.d_x, 1.0, s.d_z, s.w_x, 1.0, s.lateness],
+        [u.delay, 1.0, u.push_rate],
+    )
+}
 
 /// The linearised step-to-step map and the feedback that stabilises it.
 #[derive(Clone, Debug, PartialEq)]
@@ -45,6 +51,9 @@ pub struct Feedback {
     pub u_star: Control,
     /// Which controls are in use (push-off may be off).
     pub active: [bool; CONTROLS],
+    /// Bounds of the feedback's excursion from the orbit's control (saturation); the
+    /// step offset's is never used.
+    pub limit: [f64; CONTROLS],
 }
 
 fn control_vector(c: &Control) -> [f64; CONTROLS] {
@@ -61,14 +70,6 @@ fn control_from(u: &[f64; CONTROLS], orbit: &Control) -> Control {
     }
 }
 
-/// The pace of a half cycle: the orbit's touchdown time after its apex and its
-/// period, s.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Pace {
-    pub touchdown: f64,
-    pub period: f64,
-}
-
 /// One half cycle of the paced walker's feedback state: s at an apex on the right
 /// leg → s' mirrored. The apex is τ late, so the pace's touchdown comes τ sooner.
 fn step_map(
@@ -81,16 +82,10 @@ fn step_map(
     settings: &Settings,
 ) -> Result<[f64; STATE], GaitError> {
     let apex = Apex::from_slice(&s[..5]);
-    // The stance leg landed one half cycle before the apex on time.
-    let phase = Phase::paced_at_apex(
-        Leg::Right,
-        push_enabled,
-        pace.touchdown - s[5],
-        pace.touchdown - pace.period - s[5],
-    );
+    let phase = pace.phase_at_apex(Leg::Right, push_enabled, 0.0, s[5]);
     let hc = half_cycle_in(k, &apex, &control_from(u, orbit_control), phase, settings)?;
     let n = hc.next.to_array();
-    Ok([n[0], n[1], n[2], n[3], n[4], s[5] + hc.period - pace.period])
+    Ok([n[0], n[1], n[2], n[3], n[4], pace.next_lateness(s[5], hc.period)])
 }
 
 impl Feedback {
@@ -100,15 +95,13 @@ impl Feedback {
         k: &Constants,
         orbit: &Orbit,
         push_enabled: bool,
+        tuning: &StepControl,
         settings: &Settings,
     ) -> Result<Self, GaitError> {
         let a0 = orbit.apex.to_array();
         let s_star = [a0[0], a0[1], a0[2], a0[3], a0[4], 0.0];
         let u_star = control_vector(&orbit.control);
-        let pace = Pace {
-            touchdown: orbit.half_cycle.touchdown,
-            period: orbit.half_cycle.period,
-        };
+        let pace = Pace::of(orbit);
         let active = [true, false, push_enabled];
         let planar = orbit.apex.d.y == 0.0 && orbit.apex.w.y == 0.0;
         // Central differences of the map in each state and each active control.
@@ -162,11 +155,12 @@ impl Feedback {
             }
         }
         // Scaled coordinates: s = S s̃, u = U ũ; unit weights on s̃ and ũ.
-        let s_scale = DMatrix::from_diagonal(&DVector::from_row_slice(&STATE_SCALE));
-        let u_scale = DMatrix::from_diagonal(&DVector::from_row_slice(&CONTROL_SCALE));
+        let (state_scale, control_scale) = scales(tuning);
+        let s_scale = DMatrix::from_diagonal(&DVector::from_row_slice(&state_scale));
+        let u_scale = DMatrix::from_diagonal(&DVector::from_row_slice(&control_scale));
         let s_inv = DMatrix::from_diagonal(&DVector::from_iterator(
             STATE,
-            STATE_SCALE.iter().map(|x| 1.0 / x),
+            state_scale.iter().map(|x| 1.0 / x),
         ));
         let a_t = &s_inv * &a * &s_scale;
         let b_t = &s_inv * &b * &u_scale;
@@ -179,7 +173,7 @@ impl Feedback {
         let controls: Vec<usize> = (0..CONTROLS).filter(|&j| active[j]).collect();
         let a_s = a_t.select_rows(&states).select_columns(&states);
         let b_s = b_t.select_rows(&states).select_columns(&controls);
-        let gain_s = lqr_gain(&a_s, &b_s).ok_or_else(|| {
+        let gain_s = lqr_gain(&a_s, &b_s, tuning.discount).ok_or_else(|| {
             GaitError::Sequence("the gait cannot be stabilised by step-to-step feedback".into())
         })?;
         let mut gain_t = DMatrix::zeros(CONTROLS, STATE);
@@ -199,6 +193,7 @@ impl Feedback {
             s_star,
             u_star: orbit.control,
             active,
+            limit: [tuning.limit.delay, 0.0, tuning.limit.push_rate],
         })
     }
 
@@ -209,7 +204,7 @@ impl Feedback {
         let mut u = control_vector(&self.u_star);
         for j in 0..CONTROLS {
             if self.active[j] {
-                u[j] -= du[j].clamp(-CONTROL_LIMIT[j], CONTROL_LIMIT[j]);
+                u[j] -= du[j].clamp(-self.limit[j], self.limit[j]);
             }
         }
         control_from(&u, &self.u_star)
@@ -221,15 +216,11 @@ impl Feedback {
     }
 }
 
-/// Discount of future deviations in the LQR cost, Σ β^(2j) (|s̃_j|² + |ũ_j|²): it keeps
-/// the Riccati equation solvable where a mode cannot be controlled but is neutral,
-/// as the energy of the conservative walker is (no control does work there).
-const DISCOUNT: f64 = 0.99;
-
-/// Discrete LQR gain K = (I + BᵀPB)⁻¹ BᵀPA for unit weights and discount β, P from
-/// iterating the Riccati equation; `None` if it does not converge (not stabilisable).
-fn lqr_gain(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Option<DMatrix<f64>> {
-    let (a, b) = (&(a * DISCOUNT), &(b * DISCOUNT));
+/// Discrete LQR gain K = (I + BᵀPB)⁻¹ BᵀPA for unit weights and the discount β of
+/// the cost Σ β^(2j) (|s̃_j|² + |ũ_j|²) ([`StepControl::discount`]), P from iterating
+/// the Riccati equation; `None` if it does not converge (not stabilisable).
+fn lqr_gain(a: &DMatrix<f64>, b: &DMatrix<f64>, discount: f64) -> Option<DMatrix<f64>> {
+    let (a, b) = (&(a * discount), &(b * discount));
     let n = a.nrows();
     let m = b.ncols();
     let q = DMatrix::<f64>::identity(n, n);
@@ -276,6 +267,8 @@ mod tests {
     use nalgebra::{DMatrix, Rotation3};
 
     use super::*;
+
+    const DISCOUNT: f64 = 0.99;
     use crate::params::{Params, Tolerances};
     use crate::walker::gait_solve::Gait;
 
@@ -377,7 +370,7 @@ mod tests {
         // lqr_gain: unit weights, A and B scaled by β (cost Σ β^(2j) (x² + u²)).
         for (a, b) in [(2.0, 1.0), (-1.5, 0.3), (0.5, 1.0), (-1.0, 0.2)] {
             let (k_exact, _) = scalar_lqr(DISCOUNT * a, DISCOUNT * b, 1.0, 1.0);
-            let k = lqr_gain(&scalar(a), &scalar(b)).expect("stabilisable")[(0, 0)];
+            let k = lqr_gain(&scalar(a), &scalar(b), DISCOUNT).expect("stabilisable")[(0, 0)];
             assert!(
                 (k - k_exact).abs() < 1e-11 * k_exact.abs(),
                 "(a, b) = ({a}, {b}): K {k} vs {k_exact}"
@@ -429,7 +422,7 @@ mod tests {
         let b_d = DMatrix::from_row_slice(3, 2, &[1.0, 0.0, 0.0, 0.5, 0.0, 0.0]);
         let a = &t * diag(&d) * t.transpose();
         let b = &t * &b_d;
-        let gain = lqr_gain(&a, &b).expect("stabilisable");
+        let gain = lqr_gain(&a, &b, DISCOUNT).expect("stabilisable");
         let mut k_d = DMatrix::zeros(2, 3);
         let mut p_d = DMatrix::zeros(3, 3);
         for i in 0..2 {
@@ -527,16 +520,16 @@ mod tests {
         let b = &t * DMatrix::from_row_slice(2, 1, &[0.0, 1.0]);
         let (i2, i1) = (DMatrix::identity(2, 2), DMatrix::identity(1, 1));
         assert!(dlqr(&with_mode(1.5), &b, &i2, &i1).is_none());
-        assert!(lqr_gain(&with_mode(1.5), &b).is_none());
+        assert!(lqr_gain(&with_mode(1.5), &b, DISCOUNT).is_none());
         // Controllable through the other input direction: solvable.
         let b_other = &t * DMatrix::from_row_slice(2, 1, &[1.0, 0.0]);
-        assert!(lqr_gain(&with_mode(1.5), &b_other).is_some());
+        assert!(lqr_gain(&with_mode(1.5), &b_other, DISCOUNT).is_some());
         // The discount's contract: an uncontrollable mode |λ| < 1/β (as the conservative
         // walker's neutral energy mode, or the walking line's −1) is tolerated, left
         // where it is with no gain on it; from 1/β ≈ 1.0101 on it is refused. Without
         // the discount a neutral uncontrollable mode is refused.
         for lambda in [-1.0, 1.0, 1.005] {
-            let gain = lqr_gain(&with_mode(lambda), &b).unwrap_or_else(|| panic!("λ = {lambda}"));
+            let gain = lqr_gain(&with_mode(lambda), &b, DISCOUNT).unwrap_or_else(|| panic!("λ = {lambda}"));
             let on_mode = (&gain * t.column(0))[0];
             assert!(on_mode.abs() < 1e-12, "λ = {lambda}: gain on the mode {on_mode}");
             let closed = (&with_mode(lambda) - &b * &gain).complex_eigenvalues();
@@ -548,54 +541,80 @@ mod tests {
                 "the other mode is moved"
             );
         }
-        assert!(lqr_gain(&with_mode(1.02), &b).is_none());
+        assert!(lqr_gain(&with_mode(1.02), &b, DISCOUNT).is_none());
         assert!(dlqr(&with_mode(1.0), &b, &i2, &i1).is_none());
     }
 
     #[test]
-    fn design_gain_is_the_lqr_gain_of_the_sagittal_part_for_the_scaled_weights() {
-        // "Unit weights on scaled deviations" = Q = S⁻², R = U⁻² on the raw sagittal
-        // A, B (states d_x, d_z, w_x, τ; controls δ and, with push-off, ρ): the
-        // designed gain solves that DARE (discounted), moves no control with a lateral
-        // deviation and no lateral control at all, and its closed loop is reported.
+    fn the_designed_gain_minimises_the_discounted_cost_of_the_walker_s_own_step_map() {
+        // Not the design's Riccati route again: the cost Σ β^(2j) (|S⁻¹ s_j|² + |U⁻¹ u_j|²)
+        // summed along the closed loop of the walker's linearised step map (sagittal
+        // states d_x, d_z, w_x, τ; controls δ and, with push-off, ρ), from each state's
+        // scaled unit deviation, rises when any entry of the gain moves either way.
         let conservative = Params {
             zeta: 0.0,
             push_off: false,
             ..Params::default()
         };
+        let tuning = StepControl::default();
+        let (state_scale, control_scale) = scales(&tuning);
+        let beta = tuning.discount;
         for params in [Params::default(), conservative] {
             let gait = Gait::solve(&params, &Tolerances::default()).unwrap();
             let fb = gait.feedback.as_ref().unwrap();
             let states: Vec<usize> = (0..STATE).filter(|i| !LATERAL_STATES.contains(i)).collect();
             let controls: Vec<usize> = (0..CONTROLS).filter(|&j| fb.active[j]).collect();
             assert_eq!(controls, if params.push_off { vec![0, 2] } else { vec![0] });
-            let pick = |m: &[f64], idx: &[usize]| idx.iter().map(|&i| m[i]).collect::<Vec<_>>();
-            let q = diag(
-                &pick(&STATE_SCALE, &states)
-                    .iter()
-                    .map(|x| 1.0 / (x * x))
-                    .collect::<Vec<_>>(),
-            );
-            let r = diag(
-                &pick(&CONTROL_SCALE, &controls)
-                    .iter()
-                    .map(|x| 1.0 / (x * x))
-                    .collect::<Vec<_>>(),
-            );
-            let a = fb.a.select_rows(&states).select_columns(&states) * DISCOUNT;
-            let b = fb.b.select_rows(&states).select_columns(&controls) * DISCOUNT;
-            let (k, p) = dlqr(&a, &b, &q, &r).unwrap();
+            let a = fb.a.select_rows(&states).select_columns(&states);
+            let b = fb.b.select_rows(&states).select_columns(&controls);
             let designed = fb.gain.select_rows(&controls).select_columns(&states);
-            let error = (&k - &designed).amax() / designed.amax();
-            let residual = dare_residual(&a, &b, &q, &r, &p);
+            let cost = |gain: &DMatrix<f64>| {
+                let closed = &a - &b * gain;
+                let mut total = 0.0;
+                for (c, &i) in states.iter().enumerate() {
+                    let mut x = DVector::zeros(states.len());
+                    x[c] = state_scale[i];
+                    let mut weight = 1.0;
+                    for _ in 0..4000 {
+                        let u = gain * &x;
+                        let scaled_x: f64 = x
+                            .iter()
+                            .zip(&states)
+                            .map(|(v, &i)| (v / state_scale[i]).powi(2))
+                            .sum();
+                        let scaled_u: f64 = u
+                            .iter()
+                            .zip(&controls)
+                            .map(|(v, &j)| (v / control_scale[j]).powi(2))
+                            .sum();
+                        total += weight * (scaled_x + scaled_u);
+                        weight *= beta * beta;
+                        x = &closed * x;
+                    }
+                }
+                total
+            };
+            let optimal = cost(&designed);
+            let mut least_rise = f64::MAX;
+            for r in 0..controls.len() {
+                for c in 0..states.len() {
+                    for sign in [-1.0, 1.0] {
+                        let mut other = designed.clone();
+                        other[(r, c)] += sign * 1e-3 * designed.amax();
+                        let rise = (cost(&other) - optimal) / optimal;
+                        least_rise = least_rise.min(rise);
+                        assert!(
+                            rise > 0.0,
+                            "push_off {}: gain ({r}, {c}) {sign:+} costs less",
+                            params.push_off
+                        );
+                    }
+                }
+            }
+            // Measured: the smallest rise is 1e-8 to 1e-6 of the cost, far above the
+            // sum's round-off (1e-15).
             println!(
-                "push_off {}: gain vs raw-coordinate sagittal LQR {error:.1e}, DARE {residual:.1e}",
-                params.push_off
-            );
-            assert!(error < 1e-8, "push_off {}: {error:.2e}", params.push_off);
-            assert!(
-                residual < 1e-10,
-                "push_off {}: DARE residual {residual:.2e}",
+                "push_off {}: optimal cost {optimal:.4}, smallest rise {least_rise:.1e}",
                 params.push_off
             );
             // Nothing else: no lateral column, no lateral (or inactive) control.
@@ -608,7 +627,7 @@ mod tests {
             }
             let closed = &fb.a - &fb.b * &fb.gain;
             assert!((spectral_radius(&closed) - fb.spectral_radius()).abs() < 1e-12);
-            assert!(spectral_radius(&(closed * DISCOUNT)) < 1.0);
+            assert!(spectral_radius(&(closed * beta)) < 1.0);
             if params.push_off {
                 assert!(fb.spectral_radius() < 1.0);
             }

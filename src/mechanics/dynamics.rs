@@ -7,10 +7,8 @@
 
 use nalgebra::{Vector2, Vector3};
 
-use std::sync::Arc;
-
-use crate::balance::reflex::{StancePhase, StanceReference};
 use crate::mechanics::deck::Deck;
+use crate::mechanics::reflex::Reflex;
 use crate::params::Params;
 
 /// Number of integrated states: r (3), v (3), the horizontal foot centres (2 + 2),
@@ -78,14 +76,6 @@ pub fn set_foot(y: &mut StateVec, leg: Leg, c: Vector2<f64>) {
     y[i + 1] = c.y;
 }
 
-/// The stance reflex: its damping coefficient c_r (N s/m) on the deviation of a leg's
-/// length rate from the periodic gait's at the same tilt (`crate::balance::reflex`).
-#[derive(Clone, Debug, PartialEq)]
-pub struct Reflex {
-    pub c: f64,
-    pub reference: Arc<StanceReference>,
-}
-
 /// Model constants the right-hand side needs, precomputed once.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Constants {
@@ -106,12 +96,62 @@ pub struct Constants {
     pub min_swing: f64,
     pub reach_height: f64,
     /// Below this height of the CoM above the foot centres a paced walker cannot walk
-    /// on: 0.8 l0 cos α0, m (on its decks the CoM stays above 0.95 l0 cos α0).
+    /// on, m ([`PacedEvents::stumble`]).
     pub stumble_height: f64,
+    /// A burst of more than `chatter_events` gait events each within `chatter_window`
+    /// of the last is a lost footing ([`PacedEvents`]).
+    pub chatter_window: f64,
+    pub chatter_events: u32,
+}
+
+/// The thresholds of the gait's events that a walker keeping a pace needs
+/// (docs/model.md §12): when a swing may end, when a leg can reach the deck, how low
+/// a walker can sink and still walk, what counts as lost footing. Each is the
+/// default's reason; `tests/moving_deck.rs` shows their effect (a walker that keeps its
+/// pace on the lively decks and stops on the violent one).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PacedEvents {
+    /// The shortest swing, as a fraction of the step period, 1; 0.5. A foot that
+    /// lifted off cannot land again before this (people's swing is about 40 % of the
+    /// stride, 0.8 of a step period; half a step period lets the pace's control land
+    /// early without the swing vanishing).
+    pub min_swing: f64,
+    /// The swing leg reaches the deck once the CoM is no higher than l0 cos(reach α0)
+    /// above the foot centres, 1; 0.5: a landing at rest length from a CoM up to that
+    /// height keeps the leg's angle within half the impact angle of the vertical, as
+    /// a leg that cannot reach further down than straight.
+    pub reach: f64,
+    /// Below `stumble` l0 cos α0 of the CoM above the foot centres the walker cannot
+    /// walk on and stops, 1; 0.8. On the decks it walks on its CoM stays above
+    /// 0.95 l0 cos α0; a stop before the legs collapse (at 0.5 l0) keeps the stop
+    /// gentle.
+    pub stumble: f64,
+    /// Events closer than this to the last one count as a burst, s; 1e-4 (a tenth of
+    /// a communication step at 1 kHz: no walking foot touches down and lifts off so).
+    pub chatter_window: f64,
+    /// More than this many events in one burst is lost footing, 1; 12.
+    pub chatter_events: u32,
+}
+
+impl Default for PacedEvents {
+    fn default() -> Self {
+        Self {
+            min_swing: 0.5,
+            reach: 0.5,
+            stumble: 0.8,
+            chatter_window: 1e-4,
+            chatter_events: 12,
+        }
+    }
 }
 
 impl Constants {
+    /// The constants of `p`, with the default [`PacedEvents`].
     pub fn new(p: &Params) -> Self {
+        Self::with_events(p, &PacedEvents::default())
+    }
+
+    pub fn with_events(p: &Params, events: &PacedEvents) -> Self {
         let omega0 = (p.g / p.l0).sqrt();
         Self {
             m: p.m,
@@ -123,9 +163,11 @@ impl Constants {
             omega0,
             reflex: None,
             step_period: 1.0 / p.f_step,
-            min_swing: 0.5 / p.f_step,
-            reach_height: p.l0 * (0.5 * p.alpha0).cos(),
-            stumble_height: 0.8 * p.l0 * p.alpha0.cos(),
+            min_swing: events.min_swing / p.f_step,
+            reach_height: p.l0 * (events.reach * p.alpha0).cos(),
+            stumble_height: events.stumble * p.l0 * p.alpha0.cos(),
+            chatter_window: events.chatter_window,
+            chatter_events: events.chatter_events,
         }
     }
 }
@@ -206,16 +248,14 @@ pub fn leg_state(k: &Constants, y: &StateVec, leg: Leg, t: f64, support: &Suppor
     let length_rate = u.dot(&d_dot);
     let rest_length = support.rest_length(leg, t, k.l0);
     let passive = k.k * (rest_length - length) - k.c * length_rate;
-    // The reflex can relax a loaded leg to no force, but a foot cannot pull on the
-    // deck: F = max(F_p + F_r, min(F_p, 0)).
     let (force, reflex_force) = match &k.reflex {
-        Some(r) => {
-            let sigma = t - support.touchdown[leg.index()];
-            let phase = StancePhase::of(support.contact[leg.other().index()], sigma, k.step_period);
-            let wanted = -r.c * (length_rate - r.reference.rate(sigma, phase));
-            let force = (passive + wanted).max(passive.min(0.0));
-            (force, force - passive)
-        }
+        Some(r) => r.force(
+            passive,
+            length_rate,
+            t - support.touchdown[leg.index()],
+            support.contact[leg.other().index()],
+            k.step_period,
+        ),
         None => (passive, 0.0),
     };
     let lever = d + Vector3::new(0.0, 0.0, k.r_foot);

@@ -9,3 +9,4 @@ pub mod dynamics;
 pub mod gait;
 pub mod integrate;
 pub mod orbit;
+pub mod reflex;

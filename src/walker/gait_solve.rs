@@ -7,13 +7,15 @@ use std::sync::Arc;
 
 use nalgebra::{Vector2, Vector3};
 
-use crate::balance::reflex::StanceReference;
+use crate::balance::reflex;
 use crate::balance::step_control::Feedback;
+use crate::balance::tuning::Tuning;
 use crate::mechanics::angles::{leg_angle_rates, leg_angles, leg_from_angles};
-use crate::mechanics::dynamics::{Constants, Reflex};
+use crate::mechanics::dynamics::Constants;
 use crate::mechanics::gait::Control;
 use crate::mechanics::integrate::Settings;
 use crate::mechanics::orbit::{self, Apex, GaitError, Orbit, OrbitSpec};
+use crate::mechanics::reflex::{Reflex, StanceReference};
 use crate::params::{Params, Tolerances, MODEL};
 use crate::walker::error::WalkerError;
 
@@ -23,6 +25,8 @@ use crate::walker::error::WalkerError;
 pub struct Gait {
     /// The parameters it was solved for.
     pub params: Params,
+    /// The tuning of its balance and stop.
+    pub tuning: Tuning,
     pub orbit: Orbit,
     pub feedback: Option<Feedback>,
     /// The stance reflex's reference, the gait's leg rate against its tilt (with the
@@ -48,7 +52,7 @@ impl Gait {
                 c: self.params.reflex_damping(),
                 reference: reference.clone(),
             }),
-            ..Constants::new(&self.params)
+            ..Constants::with_events(&self.params, &self.tuning.events)
         }
     }
 
@@ -64,8 +68,19 @@ impl Gait {
         tolerances: &Tolerances,
         effort: &Effort,
     ) -> Result<Self, WalkerError> {
+        Self::solve_tuned(params, tolerances, effort, &Tuning::default())
+    }
+
+    /// [`Gait::solve_with`] with the balance tuned otherwise than by default (studies
+    /// of balance; `crate::balance::tuning`).
+    pub fn solve_tuned(
+        params: &Params,
+        tolerances: &Tolerances,
+        effort: &Effort,
+        tuning: &Tuning,
+    ) -> Result<Self, WalkerError> {
         params.validate()?;
-        let k = Constants::new(params);
+        let k = Constants::with_events(params, &tuning.events);
         if params.zeta > 0.0 && !params.push_off {
             return Err(WalkerError::NoGait(format!(
                 "with damping (zeta = {}) and no push-off the walker loses energy every step and \
@@ -93,12 +108,13 @@ impl Gait {
         // for the table's interpolation (it moves the half cycle's end by 2e-11 of
         // the state at the defaults, below what a solve can still improve).
         let (k, reflex) = if params.feedback && params.zeta_reflex > 0.0 {
-            let reference = StanceReference::of(&k, &orbit, params.push_off, &settings).map_err(|e| {
-                WalkerError::NoGait(format!(
-                    "the periodic gait at f_step = {} Hz has no stance reflex: {e}",
-                    params.f_step
-                ))
-            })?;
+            let reference = reflex::reference(&k, &orbit, params.push_off, &tuning.reflex_series, &settings)
+                .map_err(|e| {
+                    WalkerError::NoGait(format!(
+                        "the periodic gait at f_step = {} Hz has no stance reflex: {e}",
+                        params.f_step
+                    ))
+                })?;
             let reference = Arc::new(reference);
             let k = Constants {
                 reflex: Some(Reflex {
@@ -113,12 +129,14 @@ impl Gait {
         };
         let feedback = if params.feedback {
             Some(
-                Feedback::design(&k, &orbit, params.push_off, &settings).map_err(|e| {
-                    WalkerError::NoGait(format!(
-                        "the periodic gait at f_step = {} Hz cannot be balanced: {e}",
-                        params.f_step
-                    ))
-                })?,
+                Feedback::design(&k, &orbit, params.push_off, &tuning.step_control, &settings).map_err(
+                    |e| {
+                        WalkerError::NoGait(format!(
+                            "the periodic gait at f_step = {} Hz cannot be balanced: {e}",
+                            params.f_step
+                        ))
+                    },
+                )?,
             )
         } else {
             None
@@ -132,6 +150,7 @@ impl Gait {
         let (theta_dot0, phi_dot0) = leg_angle_rates(&d, &d_dot);
         Ok(Self {
             params: *params,
+            tuning: *tuning,
             speed: hc.foot_step.x / hc.period,
             step_length: hc.foot_step.x,
             step_width: hc.foot_step.y.abs(),

@@ -12,6 +12,7 @@ use std::sync::Arc;
 use nalgebra::{Vector2, Vector3};
 use serde::{Deserialize, Serialize};
 
+use crate::balance::pace::Pace;
 use crate::balance::standing::{Body, Stop, StopReason};
 use crate::mechanics::deck::{Deck, DeckInput};
 use crate::mechanics::dynamics::{self, com, foot, ix, Constants, Leg, StateVec};
@@ -23,12 +24,6 @@ use crate::walker::outputs::{Frame, Instant, Outputs};
 pub use error::WalkerError;
 use gait_solve::Gait;
 use sampling::{NoSamples, SampleSink};
-
-/// Time constant with which the walker's sense of its frame follows the deck's
-/// vertical velocity, s: long against a step, so that the step timing (the apex) is
-/// the walker's own on a deck that oscillates, and the deck's on one that drifts.
-pub const FRAME_LAG: f64 = 1.0;
-
 
 /// The walker's whole dynamic state: plain data. Restoring it continues bit-identically.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -133,8 +128,8 @@ pub struct ApexRecord {
 }
 
 impl ApexRecord {
-    /// The apex at `time`; `pace` the touchdown time of the walker's pace after an apex
-    /// on time, and the phase's (its pace's coming touchdown).
+    /// The apex at `time`, and how late it is against `pace` (the phase holds the
+    /// pace's coming touchdown).
     #[allow(clippy::too_many_arguments)]
     fn measure(
         time: f64,
@@ -143,12 +138,12 @@ impl ApexRecord {
         k: &Constants,
         deck: &Deck,
         path_y: f64,
-        pace_touchdown: f64,
+        pace: &Pace,
         phase: &Phase,
     ) -> Self {
         let apex = Apex::measure(y, stance, k.r_foot, deck, time);
         let timing = if phase.paced {
-            time - (phase.schedule - pace_touchdown)
+            pace.lateness(time, phase.schedule)
         } else {
             0.0
         };
@@ -232,14 +227,9 @@ impl Walker {
         let foot_at = Vector2::new(-apex.d.x, -apex.d.y);
         let y = apex.state(stance, foot_at, k.r_foot);
         let path_y = foot_at.y + 0.5 * gait.step_width;
-        let pace_touchdown = gait.orbit.half_cycle.touchdown;
+        let pace = Pace::of(&gait.orbit);
         let phase = if params.feedback {
-            Phase::paced_at_apex(
-                stance,
-                params.push_off,
-                placement.t_start + pace_touchdown,
-                placement.t_start + pace_touchdown - gait.orbit.half_cycle.period,
-            )
+            pace.phase_at_apex(stance, params.push_off, placement.t_start, 0.0)
         } else {
             Phase::at_apex(stance, params.push_off)
         };
@@ -266,7 +256,7 @@ impl Walker {
                 &k,
                 &Deck::STILL,
                 path_y,
-                pace_touchdown,
+                &pace,
                 &phase,
             ),
             frame_vz: 0.0,
@@ -338,7 +328,7 @@ impl Walker {
             &self.k,
             &Deck::STILL,
             s.path_y,
-            self.gait.orbit.half_cycle.touchdown,
+            &Pace::of(&self.gait.orbit),
             &s.core.phase,
         );
         self.update_control();
@@ -573,9 +563,9 @@ impl Walker {
             self.state.held_since = self.state.time;
             self.state.frame_vz = input.velocity.z;
         }
-        // The frame follows the deck's vertical velocity with the time constant
-        // FRAME_LAG, exactly for an input held over the step.
-        let follow = -(-(t_end - self.state.time) / FRAME_LAG).exp_m1();
+        // The frame follows the deck's vertical velocity with the time constant of
+        // the tuning, exactly for an input held over the step.
+        let follow = -(-(t_end - self.state.time) / self.gait.tuning.frame.lag).exp_m1();
         self.state.frame_vz += follow * (input.velocity.z - self.state.frame_vz);
         let deck = self.walker_deck(input, self.state.time);
         self.follow_deck_jump(input, &deck);
@@ -736,7 +726,7 @@ impl Observer for Watch<'_> {
                     self.k,
                     &self.deck,
                     self.path_y,
-                    self.gait.orbit.half_cycle.touchdown,
+                    &Pace::of(&self.gait.orbit),
                     &core.phase,
                 );
                 core.control = control_of(self.gait, &self.last_apex);

@@ -81,7 +81,7 @@ fn locate(mut g: impl FnMut(f64) -> f64, mut t0: f64, mut t1: f64, mut g0: f64, 
     t1
 }
 
-/// Counts events that follow each other within [`Burst::WINDOW`]: a walker whose
+/// Counts events that follow each other within [`Constants::chatter_window`]: a walker whose
 /// feet touch down and lift off again and again at once has lost its footing.
 pub(super) struct Burst {
     t: f64,
@@ -89,9 +89,6 @@ pub(super) struct Burst {
 }
 
 impl Burst {
-    const WINDOW: f64 = 1e-4;
-    const MAX: u32 = 12;
-
     /// No event yet.
     pub(super) fn new() -> Self {
         Burst {
@@ -100,14 +97,14 @@ impl Burst {
         }
     }
 
-    fn chatters(&mut self, t: f64) -> bool {
-        self.count = if t - self.t < Self::WINDOW {
+    fn chatters(&mut self, t: f64, k: &Constants) -> bool {
+        self.count = if t - self.t < k.chatter_window {
             self.count + 1
         } else {
             0
         };
         self.t = t;
-        self.count > Self::MAX
+        self.count > k.chatter_events
     }
 }
 
@@ -123,7 +120,7 @@ pub(super) fn fire(
     if let GaitEvent::Fall(fall) = event {
         return Err(IntegrationError::Fell { t: core.t, fall });
     }
-    if burst.chatters(core.t) {
+    if burst.chatters(core.t, k) {
         return Err(IntegrationError::Fell {
             t: core.t,
             fall: Fall::LostFooting,
