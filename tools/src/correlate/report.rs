@@ -8,7 +8,7 @@ use super::table::Table;
 
 /// The paper's correlations (its Figure 12 and text), by our names; `None` where a
 /// paper quantity has no identifiable counterpart here.
-pub(super) const PAPER: [(&str, &str, Option<f64>); 10] = [
+const PAPER: [(&str, &str, Option<f64>); 10] = [
     ("speed", "step_frequency", Some(0.79)),
     ("speed", "step_length", Some(0.63)),
     ("speed", "k", Some(0.33)),

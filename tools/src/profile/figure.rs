@@ -1,4 +1,4 @@
-//! profile_<trial>.png: each parameter's profile, a panel each.
+//! `profile_<trial>.png`: each parameter's profile, a panel each.
 
 use std::path::Path;
 
