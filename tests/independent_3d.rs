@@ -12,8 +12,10 @@
 //!
 //! # The independent model
 //!
-//! State: CoM r, v and the horizontal centres C_L, C_R of the two feet (10 numbers),
-//! the deck still at z = 0, so a foot in contact has its centre at height R.
+//! State: CoM r, v and the horizontal centres C_L, C_R of the two feet (10 numbers).
+//! On a still deck at z = 0 a foot in contact has its centre at height R; on a moving
+//! one (below) at z_g(t) + R, and the legs feel the CoM's velocity relative to the
+//! deck, w = v − v_g (docs §2, §9).
 //!
 //! **Rolling** (docs §2). A foot in contact turns with its leg without spin about the
 //! leg's axis, ω = u × u̇, u̇ = (ḋ − (u·ḋ) u) / l, and its contact point
@@ -61,6 +63,33 @@
 //! (`Model::paced`), and has no stance reflex, which is silent on the orbit. Samples every 1 ms
 //! (`Walker::advance`), contact changes and the states there from
 //! `Walker::advance_to_contact_change`, apexes from `Walker::last_apex`.
+//!
+//! # On a moving deck (docs §9)
+//!
+//! `papers_walker_on_a_swaying_and_bouncing_deck_…` walks the paper's walker (feedback
+//! off) on a deck moving 3 mm at 2 Hz vertically and 5 mm at 1 Hz laterally, given to
+//! both as displacement and velocity at the start of each 1 ms step. The independent
+//! model treats that input as docs §9 describes it, written here from the docs:
+//! over a step the deck moves on from the step's displacement at its velocity (a
+//! first-order hold), the foot centres at z_g(t) + R and the rolling (Ċ − v_g from
+//! ḋ, the same 3×3 solve on w), the force from virtual power on w; a displacement that
+//! differs from where the last step's hold left the deck moves the loaded feet with it
+//! at once (horizontally; vertically they stand on z_g); at the first step the walker
+//! steps on, CoM and feet shifted by the deck's displacement and the deck's velocity
+//! added to its own; touchdown at the height l0 cos α above the deck's foot-centre
+//! level, Hof's extrapolated CoM from the lateral velocity relative to the deck; the
+//! apex where v_z crosses the vertical velocity of a frame that follows the deck's
+//! with a 1 s first-order lag (docs §12, item 4), updated at each step's start; an
+//! armed event already past zero at a step's start fires there (docs §4; none did in
+//! this walk); contact points reported in the deck's material frame. The crate's
+//! contact changes are taken with `advance_to_contact_change`, the rest of a step
+//! continued with the step's input moved on by its hold. Over 8 half cycles they agree
+//! to Fx 3.0e-11, Fy 6.6e-12, Fz 1.1e-10 BW, px 2.2e-12, py 1.1e-12 m, CoM 1.3e-11 m,
+//! CoM velocity 5.2e-11 m/s, event times 9.2e-12 s (`MOVING_DECK_LIMITS`, about ten
+//! times that), as close as on the still deck; the deck moves the forces by up to 0.82
+//! BW against the still walk. Leaving out either the jumps' move of the loaded feet or
+//! the apex frame in the independent model breaks the agreement (2e-6 s and 9e-3 s in
+//! the event times).
 //!
 //! # Measured agreement
 //!
@@ -246,6 +275,31 @@ enum Event {
 /// y = (r, v, C_left, C_right).
 type State = [f64; 10];
 
+/// The deck under the walker over one communication step, as docs/model.md §9 says
+/// the walker sees it: from the step's start t_ref it moves on from its displacement
+/// there at the step's constant velocity (a first-order hold). Still: all zero.
+#[derive(Clone, Copy, Debug, Default)]
+struct Ground {
+    t_ref: f64,
+    /// Displacement at t_ref (x, y, z), m.
+    at_ref: V3,
+    /// Velocity over the step, m/s.
+    vel: V3,
+    /// The vertical velocity of the frame the walker times its apexes in (docs §12):
+    /// the deck's, low-passed with a time constant of 1 s, m/s.
+    frame_vz: f64,
+}
+
+impl Ground {
+    /// The deck's displacement at t.
+    fn at(&self, t: f64) -> V3 {
+        add(self.at_ref, scale(self.vel, t - self.t_ref))
+    }
+    fn height(&self, t: f64) -> f64 {
+        self.at(t)[2]
+    }
+}
+
 #[derive(Clone, Copy, Debug)]
 struct Walk {
     t: f64,
@@ -260,6 +314,8 @@ struct Walk {
     stage: Stage,
     /// A paced model's coming touchdown time, s.
     schedule: f64,
+    /// The deck over the current communication step.
+    ground: Ground,
 }
 
 /// A leg in contact, evaluated at one instant.
@@ -297,8 +353,13 @@ impl Model {
         }
     }
 
-    fn leg(&self, r: V3, v: V3, c: [f64; 2], rest: f64) -> LegEval {
-        let d = sub(r, [c[0], c[1], self.r]);
+    /// A leg of the CoM at r moving at v, its foot centre at c (horizontal) on the
+    /// deck `ground` at time t: the rolling and the leg's force relative to the deck,
+    /// whose velocity is v_g (docs §2, §9): w = v − v_g.
+    fn leg(&self, r: V3, v: V3, c: [f64; 2], rest: f64, ground: &Ground, t: f64) -> LegEval {
+        let d = sub(r, [c[0], c[1], ground.height(t) + self.r]);
+        let v_g = ground.vel;
+        let v = sub(v, v_g);
         let l = norm(d);
         let u = scale(d, 1.0 / l);
         // The foot centre's velocity for a leg rate ḋ: Ċ = R (u × u̇) × e_z.
@@ -306,7 +367,7 @@ impl Model {
             let u_dot = scale(sub(dd, scale(u, dot(u, dd))), 1.0 / l);
             scale(cross(cross(u, u_dot), EZ), self.r)
         };
-        // v = ḋ + Ċ(ḋ) = M ḋ.
+        // w = ḋ + (Ċ − v_g)(ḋ) = M ḋ.
         let mut mat = [[0.0; 3]; 3];
         for j in 0..3 {
             let mut e = [0.0; 3];
@@ -328,12 +389,12 @@ impl Model {
             force,
             grf,
             grf_docs,
-            c_dot: sub(v, d_dot),
+            c_dot: add(v_g, sub(v, d_dot)),
         }
     }
 
     fn leg_at(&self, w: &Walk, leg: usize, t: f64, y: &State) -> LegEval {
-        self.leg(com(y), vel(y), centre(y, leg), self.rest(w, leg, t))
+        self.leg(com(y), vel(y), centre(y, leg), self.rest(w, leg, t), &w.ground, t)
     }
 
     fn deriv(&self, w: &Walk, t: f64, y: &State) -> State {
@@ -408,20 +469,21 @@ impl Model {
         match ev {
             Event::Touchdown(_) => match self.pace {
                 Some(_) => w.schedule - t,
-                None => y[2] - self.l0 * self.alpha.cos() - self.r,
+                None => y[2] - w.ground.height(t) - self.l0 * self.alpha.cos() - self.r,
             },
             Event::Liftoff(leg) => self.leg_at(w, leg, t, y).force,
-            Event::Apex(_) => y[5],
+            Event::Apex(_) => y[5] - w.ground.frame_vz,
         }
     }
 
-    /// Hof's placement of the landing foot's centre (horizontal) from the CoM state.
-    fn placement(&self, r: V3, v: V3, leg: usize) -> [f64; 2] {
+    /// Hof's placement of the landing foot's centre (horizontal) from the CoM state at
+    /// t, on the deck `ground` (the extrapolated CoM from the velocity relative to it).
+    fn placement(&self, r: V3, v: V3, leg: usize, ground: &Ground, t: f64) -> [f64; 2] {
         let side = if leg == LEFT { 1.0 } else { -1.0 };
-        let lateral = v[1] / self.omega0 + side * self.b;
+        let lateral = (v[1] - ground.vel[1]) / self.omega0 + side * self.b;
         let reach = match self.pace {
             // At rest length from the CoM's height above the foot centres.
-            Some(_) => (self.l0 * self.l0 - (r[2] - self.r).powi(2)).sqrt(),
+            Some(_) => (self.l0 * self.l0 - (r[2] - ground.height(t) - self.r).powi(2)).sqrt(),
             None => self.l0 * self.alpha.sin(),
         };
         let sin_psi = lateral / reach;
@@ -432,7 +494,7 @@ impl Model {
     fn apply(&self, w: &mut Walk, ev: Event) {
         match ev {
             Event::Touchdown(leg) => {
-                let c = self.placement(com(&w.y), vel(&w.y), leg);
+                let c = self.placement(com(&w.y), vel(&w.y), leg, &w.ground, w.t);
                 w.y[6 + 2 * leg] = c[0];
                 w.y[7 + 2 * leg] = c[1];
                 w.carry[6 + 2 * leg] = 0.0;
@@ -511,10 +573,13 @@ impl Model {
                 energy += 0.5 * self.k * (e.l - e.rest).powi(2);
                 total = add(total, e.grf);
                 docs_residual = docs_residual.max(norm(sub(e.grf, e.grf_docs)) / self.weight());
+                // The contact point in the deck's material frame (docs §9).
+                let c = centre(&w.y, leg);
+                let shift = w.ground.at(w.t);
                 feet[leg] = FootSample {
                     contact: true,
                     grf: e.grf,
-                    point: centre(&w.y, leg),
+                    point: [c[0] - shift[0], c[1] - shift[1]],
                     leg: e.d,
                     length: e.l,
                 };
@@ -531,13 +596,136 @@ impl Model {
         }
     }
 
-    /// Walks from `start` to `t_end`, sampling at t = n dt, RK4 steps of at most h.
+    /// Walks from `start` to `t_end` on a still deck, sampling at t = n dt, RK4 steps
+    /// of at most h.
     fn simulate(&self, start: Walk, t_end: f64, dt: f64, h: f64) -> Run {
+        self.simulate_on(start, t_end, dt, h, None)
+    }
+
+    /// How far below zero an armed event's function may be at the start of a
+    /// communication step before it fires there at once (the deck's velocity jumps
+    /// between steps: a liftoff's force can jump past zero), as docs §4 says: 1e-9 body
+    /// weights for a liftoff, 1e-12 for the others.
+    fn overdue_margin(&self, ev: Event) -> f64 {
+        match ev {
+            Event::Liftoff(_) => 1e-9 * self.weight(),
+            Event::Touchdown(_) | Event::Apex(_) => 1e-12,
+        }
+    }
+
+    /// Records an event that has just been applied.
+    fn record(&self, run: &mut Run, w: &Walk, ev: Event) {
+        run.events.push((w.t, ev));
+        let shift = w.ground.at(w.t);
+        match ev {
+            Event::Apex(leg) => {
+                let c = centre(&w.y, leg);
+                let mirror = if leg == LEFT { -1.0 } else { 1.0 };
+                let v_g = w.ground.vel;
+                run.apexes.push(ApexState {
+                    t: w.t,
+                    stance: leg,
+                    d: [
+                        w.y[0] - c[0],
+                        mirror * (w.y[1] - c[1]),
+                        w.y[2] - w.ground.height(w.t) - self.r,
+                    ],
+                    w: [w.y[3] - v_g[0], mirror * (w.y[4] - v_g[1])],
+                    foot: c,
+                });
+            }
+            Event::Touchdown(leg) => {
+                let foot = centre(&w.y, leg);
+                run.touchdowns.push(TouchdownState {
+                    t: w.t,
+                    leg,
+                    com: com(&w.y),
+                    vel: vel(&w.y),
+                    foot,
+                    material: [foot[0] - shift[0], foot[1] - shift[1]],
+                    other_foot: centre(&w.y, 1 - leg),
+                    leg_length: self.leg_at(w, leg, w.t, &w.y).l,
+                })
+            }
+            Event::Liftoff(_) => {}
+        }
+    }
+
+    /// As [`Model::simulate`], on the deck `deck` gives at the start of each
+    /// communication step (structure frame = walker frame here: heading 0, origin 0),
+    /// treated as docs §9 says the crate treats it: at the first step the walker steps
+    /// on (its CoM and feet shifted by the deck's displacement, the deck's velocity
+    /// added to its own); over each step the deck moves on from the step's displacement
+    /// at the step's velocity; a displacement that differs from where the last step's
+    /// hold left the deck moves the loaded feet with it at once (vertically they stand
+    /// on the deck's height anyway); the apex frame follows the deck's vertical
+    /// velocity with a 1 s lag, updated at each step's start with its input; an armed
+    /// event already past zero at a step's start fires there.
+    fn simulate_on(
+        &self,
+        start: Walk,
+        t_end: f64,
+        dt: f64,
+        h: f64,
+        deck: Option<&dyn Fn(f64) -> DeckInput>,
+    ) -> Run {
         let mut w = start;
         let mut run = Run::default();
         let mut n = 1u64;
+        let mut last: Option<(f64, DeckInput)> = None;
         while n as f64 * dt <= t_end + 1e-12 {
             let t_next = n as f64 * dt;
+            if let Some(deck) = deck {
+                let t_k = (n - 1) as f64 * dt;
+                let input = deck(t_k);
+                let d: V3 = [input.displacement.x, input.displacement.y, input.displacement.z];
+                let v: V3 = [input.velocity.x, input.velocity.y, input.velocity.z];
+                let jump = match last {
+                    None => {
+                        // Stepping on: the walker moves with the deck from here.
+                        for i in 0..3 {
+                            w.y[i] += d[i];
+                            w.y[3 + i] += v[i];
+                        }
+                        for leg in [LEFT, RIGHT] {
+                            w.y[6 + 2 * leg] += d[0];
+                            w.y[7 + 2 * leg] += d[1];
+                        }
+                        w.ground.frame_vz = v[2];
+                        [0.0; 3]
+                    }
+                    Some((t_last, held)) => {
+                        let before = held.displacement + held.velocity * (t_k - t_last);
+                        [d[0] - before.x, d[1] - before.y, d[2] - before.z]
+                    }
+                };
+                for leg in [LEFT, RIGHT] {
+                    if w.contact[leg] {
+                        w.y[6 + 2 * leg] += jump[0];
+                        w.y[7 + 2 * leg] += jump[1];
+                    }
+                }
+                // The apex frame's first-order lag over the step, exact for a held input.
+                let follow = 1.0 - (-dt).exp();
+                let frame_vz = w.ground.frame_vz + follow * (v[2] - w.ground.frame_vz);
+                w.ground = Ground {
+                    t_ref: t_k,
+                    at_ref: d,
+                    vel: v,
+                    frame_vz,
+                };
+                last = Some((t_k, input));
+                // Overdue events fire at the step's start, one after another.
+                while let Some(&ev) = self
+                    .armed(&w)
+                    .iter()
+                    .find(|&&ev| self.event_value(&w, ev, w.t, &w.y) < -self.overdue_margin(ev))
+                {
+                    self.apply(&mut w, ev);
+                    self.record(&mut run, &w, ev);
+                    run.overdue += 1;
+                }
+            }
             while w.t < t_next {
                 let remaining = t_next - w.t;
                 let (hs, end) = if remaining <= h * (1.0 + 1e-9) {
@@ -546,30 +734,7 @@ impl Model {
                     (h, w.t + h)
                 };
                 if let Some(ev) = self.step(&mut w, hs, end) {
-                    run.events.push((w.t, ev));
-                    match ev {
-                        Event::Apex(leg) => {
-                            let c = centre(&w.y, leg);
-                            let mirror = if leg == LEFT { -1.0 } else { 1.0 };
-                            run.apexes.push(ApexState {
-                                t: w.t,
-                                stance: leg,
-                                d: [w.y[0] - c[0], mirror * (w.y[1] - c[1]), w.y[2] - self.r],
-                                w: [w.y[3], mirror * w.y[4]],
-                                foot: c,
-                            });
-                        }
-                        Event::Touchdown(leg) => run.touchdowns.push(TouchdownState {
-                            t: w.t,
-                            leg,
-                            com: com(&w.y),
-                            vel: vel(&w.y),
-                            foot: centre(&w.y, leg),
-                            other_foot: centre(&w.y, 1 - leg),
-                            leg_length: self.leg_at(&w, leg, w.t, &w.y).l,
-                        }),
-                        Event::Liftoff(_) => {}
-                    }
+                    self.record(&mut run, &w, ev);
                 }
             }
             run.samples.push(self.sample(&w));
@@ -618,6 +783,8 @@ struct TouchdownState {
     com: V3,
     vel: V3,
     foot: [f64; 2],
+    /// The landing foot's contact point in the deck's material frame.
+    material: [f64; 2],
     other_foot: [f64; 2],
     leg_length: f64,
 }
@@ -628,6 +795,8 @@ struct Run {
     events: Vec<(f64, Event)>,
     apexes: Vec<ApexState>,
     touchdowns: Vec<TouchdownState>,
+    /// Events that fired at the start of a communication step (already past zero).
+    overdue: usize,
 }
 
 // ---------------------------------------------------------------------------------
@@ -656,8 +825,19 @@ fn leg_of(o: &Outputs, leg: usize) -> &walker3d::FootOutput {
     }
 }
 
+/// The deck's motion a walk is given at each communication step's start.
+type DeckMotion = dyn Fn(f64) -> DeckInput;
+
+fn still(_t: f64) -> DeckInput {
+    DeckInput::default()
+}
+
 fn crate_walk(p: Params, tolerances: Tolerances, duration: f64, dt: f64) -> CrateRun {
-    let deck = DeckInput::default();
+    crate_walk_on(p, tolerances, duration, dt, &still)
+}
+
+/// The crate's walk with the deck `deck` gives at t = n dt, held over each step.
+fn crate_walk_on(p: Params, tolerances: Tolerances, duration: f64, dt: f64, deck: &DeckMotion) -> CrateRun {
     let new_walker =
         || Walker::with(p, Placement::default(), tolerances).expect("the walker has a periodic gait");
     // Samples on the 1 ms grid, plain communication steps.
@@ -667,7 +847,8 @@ fn crate_walk(p: Params, tolerances: Tolerances, duration: f64, dt: f64) -> Crat
     let mut last_apex = walker.last_apex().time;
     let mut n = 1u64;
     while n as f64 * dt <= duration + 1e-12 {
-        samples.push(walker.advance(dt, &deck).expect("the crate's walker walks"));
+        let input = deck((n - 1) as f64 * dt);
+        samples.push(walker.advance(dt, &input).expect("the crate's walker walks"));
         let a = *walker.last_apex();
         if a.time != last_apex {
             last_apex = a.time;
@@ -676,16 +857,23 @@ fn crate_walk(p: Params, tolerances: Tolerances, duration: f64, dt: f64) -> Crat
         }
         n += 1;
     }
-    // The contact changes, where the walker stops inside a communication step.
+    // The contact changes, where the walker stops inside a communication step; the
+    // rest of the step goes on with the step's input moved on by its hold (no jump).
     let mut walker = new_walker();
     let mut changes = Vec::new();
     let mut last = walker.outputs();
     let mut n = 1u64;
     while n as f64 * dt <= duration + 1e-12 {
         let t_next = n as f64 * dt;
+        let t_k = (n - 1) as f64 * dt;
+        let input = deck(t_k);
         while t_next - walker.time() > 1e-12 {
+            let held = DeckInput {
+                displacement: input.displacement_after(walker.time() - t_k),
+                velocity: input.velocity,
+            };
             let (o, stopped) = walker
-                .advance_to_contact_change(t_next - walker.time(), &deck)
+                .advance_to_contact_change(t_next - walker.time(), &held)
                 .expect("the crate's walker walks");
             if stopped.is_some() {
                 for leg in [LEFT, RIGHT] {
@@ -802,6 +990,7 @@ fn start_walk(o0: &Outputs, model: &Model) -> Walk {
         push: None,
         stage: Stage::Descending,
         schedule: model.pace.map_or(0.0, |(first, _)| first),
+        ground: Ground::default(),
     }
 }
 
@@ -809,6 +998,17 @@ fn start_walk(o0: &Outputs, model: &Model) -> Walk {
 /// control over `half_cycles` half cycles, asserts agreement within `lim` and returns
 /// the deviations and the independent model's run.
 fn compare(p: Params, tolerances: Tolerances, half_cycles: usize, lim: Limits) -> (Deviations, Run) {
+    compare_on(p, tolerances, half_cycles, lim, None)
+}
+
+/// [`compare`] on the deck `deck` gives (`None`: a still deck).
+fn compare_on(
+    p: Params,
+    tolerances: Tolerances,
+    half_cycles: usize,
+    lim: Limits,
+    deck: Option<&DeckMotion>,
+) -> (Deviations, Run) {
     let walker = Walker::with(p, Placement::default(), tolerances).expect("the walker has a periodic gait");
     let gait = walker.gait().clone();
     let orbit = gait.orbit;
@@ -845,8 +1045,8 @@ fn compare(p: Params, tolerances: Tolerances, half_cycles: usize, lim: Limits) -
     assert!(orbit.control.step_offset.abs() > 1e-3, "no lateral margin b");
 
     let duration = (half_cycles as f64 + 0.15) / p.f_step;
-    let mine = model.simulate(start, duration, DT, RK4_STEP);
-    let theirs = crate_walk(p, tolerances, duration, DT);
+    let mine = model.simulate_on(start, duration, DT, RK4_STEP, deck);
+    let theirs = crate_walk_on(p, tolerances, duration, DT, deck.unwrap_or(&still));
     let mut dev = Deviations {
         docs_force_law: mine.samples.iter().map(|s| s.docs_residual).fold(0.0, f64::max),
         ..Default::default()
@@ -935,7 +1135,7 @@ fn compare(p: Params, tolerances: Tolerances, half_cycles: usize, lim: Limits) -
                 "landing foot",
                 td.t,
                 f.contact_point[i],
-                td.foot[i],
+                td.material[i],
                 limit(i),
                 &mut dev.touchdown_foot,
             );
@@ -1206,7 +1406,7 @@ fn landing_foot_is_placed_on_the_extrapolated_com_plus_the_outward_margin() {
             assert!(foot.contact);
             let r = [o.com.x, o.com.y, o.com.z];
             let v = [o.com_velocity.x, o.com_velocity.y, o.com_velocity.z];
-            let placed = model.placement(r, v, leg);
+            let placed = model.placement(r, v, leg, &Ground::default(), o.time);
             let dy = foot.contact_point.y - o.com.y;
             let xcom = o.com_velocity.y / model.omega0;
             // The margin lies outward, on the landing leg's side (y to the left).
@@ -1344,3 +1544,63 @@ fn independent_half_cycles_reproduce_the_crates_periodic_orbit_and_foot_pattern(
         );
     }
 }
+
+/// The deck of the moving-deck comparison: 3 mm at 2 Hz vertically and 5 mm at 1 Hz
+/// laterally, displacement and velocity at t.
+fn swaying_and_bouncing(t: f64) -> DeckInput {
+    let (wz, wy) = (2.0 * std::f64::consts::PI * 2.0, 2.0 * std::f64::consts::PI * 1.0);
+    let (az, ay) = (0.003, 0.005);
+    let mut d = DeckInput::default();
+    d.displacement.z = az * (wz * t).sin();
+    d.velocity.z = az * wz * (wz * t).cos();
+    d.displacement.y = ay * (wy * t).sin();
+    d.velocity.y = ay * wy * (wy * t).cos();
+    d
+}
+
+#[test]
+fn papers_walker_on_a_swaying_and_bouncing_deck_matches_independent_model() {
+    // The paper's walker (feedback off: no pace, no reflex, the orbit's controls) on a
+    // deck moving 3 mm at 2 Hz vertically and 5 mm at 1 Hz laterally, given to both as
+    // displacement and velocity at the start of every 1 ms step.
+    let p = open_loop(Params::default());
+    let (dev, mine) = compare_on(
+        p,
+        Tolerances::default(),
+        8,
+        MOVING_DECK_LIMITS,
+        Some(&swaying_and_bouncing),
+    );
+    println!(
+        "moving deck: {dev:?}; events fired overdue at a step's start: {}",
+        mine.overdue
+    );
+    // The deck moves the walk: its forces differ from the still walk's by a tenth of
+    // its weight.
+    let (_, on_still) = compare(p, Tolerances::default(), 8, LIMITS);
+    let moved = mine
+        .samples
+        .iter()
+        .zip(&on_still.samples)
+        .map(|(a, b)| norm(sub(a.grf, b.grf)) / (p.m * p.g))
+        .fold(0.0, f64::max);
+    println!("the deck moves the total force by up to {moved:.3} BW");
+    // measured 0.82 BW (the deck moves the touchdowns)
+    assert!(moved > 0.1, "the deck changes the forces by only {moved:.2e} BW");
+}
+
+/// Agreement on the moving deck, about ten times what is measured (beside).
+const MOVING_DECK_LIMITS: Limits = Limits {
+    // Fx 3.0e-11, Fz 1.1e-10, total 1.3e-10 BW
+    force_bw: 1.2e-9,
+    // Fy 6.6e-12 BW
+    lateral_force_bw: 7e-11,
+    // CoM 1.3e-11, legs 1.1e-11, px 2.2e-12, touchdown CoM and foot 2.1e-12, apex 2.0e-12 m
+    position: 1.5e-10,
+    // py 1.1e-12, CoM y 1.6e-12 m
+    lateral_position: 2e-11,
+    // CoM velocity 5.2e-11 m/s
+    velocity: 5e-10,
+    // touchdown, liftoff and apex times 9.2e-12 s
+    time: 1e-10,
+};
