@@ -3,6 +3,19 @@
 //! f_step, on lateral deck motion up to 1.0 m/s² from 0.5 to 1.5 Hz and vertical up to
 //! 2.5 m/s² from 1.5 to 3.5 Hz; beyond what it can walk on it stops and stands, its
 //! weight on its feet, and the walk goes on (or ends, with `end_on_fall`).
+//!
+//! The pace's 0.5 % is the issue's requirement, and the pace holds it by construction:
+//! the swing leg lands at the pace's instants shifted by the feedback's delay δ,
+//! |δ| ≤ 20 ms, so the mean step frequency between the first and the last touchdown of
+//! a 10 s window is within 2 × 20 ms / 9.5 s = 0.42 % of f_step (unless a swing's
+//! shortest duration or the leg's reach delays a landing further).
+//! `PACE_BOUND` checks that bound; what the walker's behaviour gives is the worst
+//! error of each case, measured (release build) and held per case to a limit beside
+//! it. Those limits are 1.2–2 times the measured figure, not ten: the figures are
+//! deterministic (no noise to allow for), and ten times any but the gentlest would lie
+//! beyond the bound the construction already guarantees. Where the feedback's delay
+//! saturates at ±20 ms (vertical 2.5 m/s² from 1.75 Hz on) the measured error comes
+//! near the bound, and the limit there is little tighter than it.
 
 use walker3d::standing::StopReason;
 use walker3d::{DeckInput, Params, Walker, WalkerError};
@@ -41,7 +54,8 @@ fn walk(
 ) -> Result<Walk, WalkerError> {
     let mut walker = Walker::new(params)?;
     let n = (seconds / DT).round() as usize;
-    let (mut touchdowns, mut last) = (Vec::new(), [true, false]);
+    // The walk starts on its right leg: its first touchdown is the left's.
+    let (mut touchdowns, mut last) = (Vec::new(), [false, true]);
     let (mut tail_sum, mut tail_n, mut peak_fz) = (0.0, 0, 0.0f64);
     for i in 0..n {
         let t = i as f64 * DT;
@@ -86,7 +100,15 @@ fn worst_pace_error(touchdowns: &[f64], f_step: f64, seconds: f64) -> f64 {
     worst
 }
 
-fn keeps_walking_and_pace(params: Params, axis: usize, accel: f64, frequencies: &[f64]) -> f64 {
+/// The bound the pace's construction gives the mean step frequency over a 10 s window
+/// (|δ| ≤ 20 ms at the first and the last touchdown, 9.5 s apart at the least), inside
+/// the issue's 0.5 %.
+const PACE_BOUND: f64 = 2.0 * 0.020 / 9.5;
+
+/// Walks 60 s on each deck frequency; asserts that the walker walks on, that its pace
+/// error is within the construction's bound and within `limit`, the case's measured
+/// figure with a margin; returns the worst error.
+fn keeps_walking_and_pace(params: Params, axis: usize, accel: f64, frequencies: &[f64], limit: f64) -> f64 {
     let mut worst = 0.0f64;
     for &hz in frequencies {
         let w = walk(params, axis, accel, hz, 60.0, 1.0).unwrap();
@@ -97,12 +119,25 @@ fn keeps_walking_and_pace(params: Params, axis: usize, accel: f64, frequencies: 
         );
         let error = worst_pace_error(&w.touchdowns, params.f_step, 60.0);
         assert!(
-            error < 0.005,
-            "axis {axis}, {accel} m/s² at {hz} Hz: pace {:.2} % off",
-            100.0 * error
+            error <= PACE_BOUND,
+            "axis {axis}, {accel} m/s² at {hz} Hz: pace {:.3} % off, beyond the pace's bound {:.3} %",
+            100.0 * error,
+            100.0 * PACE_BOUND
         );
         worst = worst.max(error);
     }
+    eprintln!(
+        "f_step {} Hz, axis {axis}, {accel} m/s²: worst pace error {:.3} % (limit {:.3} %)",
+        params.f_step,
+        100.0 * worst,
+        100.0 * limit
+    );
+    assert!(
+        worst < limit,
+        "axis {axis}, {accel} m/s² over {frequencies:?} Hz: pace {:.3} % off, the case's limit {:.3} %",
+        100.0 * worst,
+        100.0 * limit
+    );
     worst
 }
 
@@ -113,56 +148,92 @@ fn grid(from: f64, to: f64, step: f64) -> Vec<f64> {
 
 #[test]
 fn walks_and_keeps_its_pace_on_lateral_sway_up_to_1_m_s2_from_half_a_hertz_to_one_and_a_half() {
-    // Measured: worst 0.12 % (1.0 m/s²), 0.10 % (0.5 m/s²) over 0.5–1.5 Hz.
-    for accel in [0.5, 1.0] {
-        let worst = keeps_walking_and_pace(Params::default(), 1, accel, &grid(0.5, 1.5, 0.1));
-        eprintln!("lateral {accel} m/s²: worst pace error {:.3} %", 100.0 * worst);
+    // Measured worst pace errors over 0.5–1.5 Hz, beside each limit: 0.036 % at
+    // 0.5 m/s² (at 1.5 Hz; δ within 1.9 ms), 0.069 % at 1.0 m/s² (at 0.5 Hz; δ within
+    // 5.3 ms).
+    for (accel, limit) in [(0.5, 0.0006), (1.0, 0.0012)] {
+        keeps_walking_and_pace(Params::default(), 1, accel, &grid(0.5, 1.5, 0.1), limit);
     }
 }
 
 #[test]
 fn walks_and_keeps_its_pace_on_vertical_motion_up_to_2_5_m_s2_from_1_5_to_3_5_hz() {
-    // Measured: worst 0.16 % (2.5 m/s²), 0.05 % (1.25 m/s²) over 1.5–3.5 Hz.
-    for accel in [1.25, 2.5] {
-        let worst = keeps_walking_and_pace(Params::default(), 2, accel, &grid(1.5, 3.5, 0.25));
-        eprintln!("vertical {accel} m/s²: worst pace error {:.3} %", 100.0 * worst);
+    // Measured worst pace errors over 1.5–3.5 Hz, beside each limit: 0.153 % at
+    // 1.25 m/s² (at 2.5 Hz; δ within 11.9 ms), 0.322 % at 2.5 m/s² (at 2.5 Hz; δ
+    // saturated at 20 ms from 1.75 Hz on, so the construction's 0.42 % is near).
+    for (accel, limit) in [(1.25, 0.0025), (2.5, 0.0039)] {
+        keeps_walking_and_pace(Params::default(), 2, accel, &grid(1.5, 3.5, 0.25), limit);
     }
 }
 
 #[test]
 fn other_walkers_keep_their_pace_on_the_same_decks() {
-    // A faster and a slower walker, and the paper's stiffer legs.
-    for params in [
-        Params {
-            f_step: 2.0,
-            k: 22_000.0,
-            ..Params::default()
-        },
-        Params {
-            f_step: 1.7,
-            ..Params::default()
-        },
+    // A faster walker on the paper's stiffer legs and a slower one, sway 1.0 m/s² at
+    // 0.5, 1.0, 1.5 Hz and vertical motion 2.5 m/s² at 1.5, 2.5, 3.5 Hz. Measured
+    // worst pace errors, beside each limit: 2.0 Hz on 22 kN/m 0.063 % (sway) and
+    // 0.095 % (vertical); 1.7 Hz 0.119 % (sway) and 0.310 % (vertical, δ saturated).
+    for (params, sway, vertical) in [
+        (
+            Params {
+                f_step: 2.0,
+                k: 22_000.0,
+                ..Params::default()
+            },
+            0.0012,
+            0.0019,
+        ),
+        (
+            Params {
+                f_step: 1.7,
+                ..Params::default()
+            },
+            0.0020,
+            0.0038,
+        ),
     ] {
-        keeps_walking_and_pace(params, 1, 1.0, &[0.5, 1.0, 1.5]);
-        keeps_walking_and_pace(params, 2, 2.5, &[1.5, 2.5, 3.5]);
+        keeps_walking_and_pace(params, 1, 1.0, &[0.5, 1.0, 1.5], sway);
+        keeps_walking_and_pace(params, 2, 2.5, &[1.5, 2.5, 3.5], vertical);
     }
 }
 
+/// The stop on a deck at 6 m/s² and 2.5 Hz: when it stops (s), measured.
+const STOP_TIME: f64 = 2.407;
+/// The largest total vertical force of that walk (BW), measured: at 2.427 s, as the
+/// standing body catches the walker 20 ms after its stop. It depends on the standing
+/// body (src/standing.rs): a change there moves it, and this figure is to be
+/// updated with it.
+const PEAK_AFTER_STOP_BW: f64 = 6.279;
+
 #[test]
 fn beyond_what_it_can_walk_on_it_stops_and_stands_with_its_weight_on_its_feet() {
-    // 0.6 g vertically at 2.5 Hz: measured stop at 1.56 s (its CoM too low to walk on),
-    // then a mean vertical force over the last 4 s (ten deck cycles) of 1.0000 BW (the
-    // deck's motion averages out), peak 6.5 BW at the catch.
+    // 0.6 g vertically at 2.5 Hz: measured stop at 2.407 s (its CoM too low to walk
+    // on), then a mean vertical force over the last 4 s (ten deck cycles) of 1 BW to
+    // 2.8e-14 (the deck's motion averages out over whole cycles of the standing body's
+    // steady response), peak 6.279 BW at the catch.
     let w = walk(Params::default(), 2, 6.0, 2.5, 20.0, 4.0).unwrap();
     let (t, reason) = w.stopped.expect("it stops");
-    assert!(t < 10.0, "stopped at {t} s");
+    eprintln!(
+        "stopped at {t:.3} s ({reason:?}); peak {:.3} BW; mean standing force {:.3e} BW off 1",
+        w.peak_fz,
+        w.tail_fz - 1.0
+    );
+    // Within a quarter of a deck cycle of the measured instant.
+    assert!(
+        (t - STOP_TIME).abs() < 0.1,
+        "stopped at {t} s, not near {STOP_TIME} s"
+    );
     assert_eq!(reason, StopReason::Stumbled);
     assert!(
-        (w.tail_fz - 1.0).abs() < 0.01,
+        (w.tail_fz - 1.0).abs() < 1e-11,
         "mean standing force {} BW",
         w.tail_fz
     );
-    assert!(w.peak_fz < 10.0, "peak {} BW", w.peak_fz);
+    assert!(
+        (w.peak_fz / PEAK_AFTER_STOP_BW - 1.0).abs() < 0.05,
+        "peak {:.3} BW, not within 5 % of the {PEAK_AFTER_STOP_BW} BW measured (update the figure \
+         if the standing body changed)",
+        w.peak_fz
+    );
 }
 
 #[test]
