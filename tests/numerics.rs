@@ -1,5 +1,5 @@
 //! Numerical properties: results independent of the communication step, the force
-//! law against the reported CoM trajectory, each foot's force along its leg, exact
+//! law against the reported CoM trajectory, each foot's force from its own leg's law, exact
 //! save/restore, and a checked-in reference trajectory.
 
 use std::path::PathBuf;
@@ -103,34 +103,137 @@ fn ground_reaction_force_equals_mass_times_the_acceleration_of_the_reported_com_
     );
 }
 
-/// Each foot's GRF acts along the line from its own contact point to the CoM (a
-/// massless leg hinged at the CoM carries no moment, docs/model.md §3), and pushes:
-/// in double support, where the total alone does not say how it is shared, and in
-/// single support.
+/// Each foot's reported force obeys its own leg's law, F = k (L − l) − c l̇, through
+/// the virtual-work lever of docs/model.md §3, G = F (r − P) / (l + R u_z): the axial
+/// force read back from the reported GRF, F = abs(G) (l + R u_z) / abs(d + R e_z), and
+/// the length rate from central differences of the reported leg lengths give the leg's
+/// rest length L = l + (F + c l̇) / k, which must be l0 for a leg in single support and
+/// for the leading leg of a double support, and grow at the orbit's push-off rate ρ in
+/// the trailing one (docs §5). That tests how the total force is shared between the
+/// feet in double support, the lever (l + R u_z), the damper and the push-off ramp from
+/// the outputs alone. (That each foot's force lies on the line from its contact point
+/// to the CoM is also checked, but it holds by construction: the crate computes G
+/// along r − P.)
 #[test]
-fn each_foots_force_points_from_its_contact_point_to_the_com() {
-    let mut walker = Walker::new(Params::default()).unwrap();
-    let mut rows = Vec::new();
-    walker.run(3.0, 1e-3, &mut |o| rows.push(*o)).unwrap();
-    let (mut worst, mut double) = (0.0f64, 0);
-    for o in &rows {
-        for foot in [&o.left, &o.right] {
+fn each_foots_force_is_its_own_legs_spring_damper_force_through_the_rolling_lever() {
+    let params = Params::default();
+    let mut walker = Walker::new(params).unwrap();
+    let rho = walker.gait().orbit.control.push_rate;
+    // Samples every 0.25 ms: the central difference's error, O(h²), is what is left
+    // (at 2, 1, 0.5, 0.25 ms: 4.6e-7, 1.2e-7, 2.9e-8, 7.3e-9 m in the rest length).
+    let h = 2.5e-4;
+    let mut rows = vec![walker.outputs()];
+    walker.run(3.0, h, &mut |o| rows.push(*o)).unwrap();
+    let (k, c, l0, r) = (params.k, params.damping(), params.l0, params.r_foot);
+    let feet = |o: &Outputs| [o.left, o.right];
+    // The implied rest length of each leg in contact at the interior samples whose
+    // neighbours have the same legs in contact (a central difference across a
+    // touchdown or liftoff would straddle a kink of the length rate).
+    let mut implied: Vec<(f64, [Option<f64>; 2])> = Vec::new();
+    let (mut worst_line, mut double) = (0.0f64, 0);
+    for w in rows.windows(3) {
+        let contacts = |o: &Outputs| [o.left.contact, o.right.contact];
+        if contacts(&w[0]) != contacts(&w[1]) || contacts(&w[2]) != contacts(&w[1]) {
+            continue;
+        }
+        let mut rest = [None; 2];
+        for (i, foot) in feet(&w[1]).iter().enumerate() {
             if !foot.contact {
                 continue;
             }
             let p = Vector3::new(foot.contact_point.x, foot.contact_point.y, 0.0);
-            let along = (o.com - p).normalize();
-            assert!(foot.grf.dot(&along) > 0.0, "the foot pulls at t = {}", o.time);
-            worst = worst.max((foot.grf.normalize() - along).amax());
+            let along = (w[1].com - p).normalize();
+            assert!(foot.grf.dot(&along) > 0.0, "the foot pulls at t = {}", w[1].time);
+            worst_line = worst_line.max((foot.grf.normalize() - along).amax());
+            let (d, l) = (foot.leg, foot.length);
+            let lever = (d + Vector3::new(0.0, 0.0, r)).norm();
+            let force = foot.grf.norm() * (l + r * d.z / l) / lever;
+            let rate = (feet(&w[2])[i].length - feet(&w[0])[i].length) / (2.0 * h);
+            rest[i] = Some(l + (force + c * rate) / k);
         }
-        double += usize::from(o.left.contact && o.right.contact);
+        double += usize::from(rest.iter().all(Option::is_some));
+        implied.push((w[1].time, rest));
     }
-    // measured 676 samples
-    assert!(double > 600, "{double} samples in double support");
-    // measured 3.3e-16
+    // Single support and leading legs at l0; each double support's trailing leg on a
+    // line of slope ρ (least squares over the double support).
+    let (mut worst_rest, mut worst_slope, mut worst_line_fit, mut supports) = (0.0f64, 0.0f64, 0.0f64, 0);
+    let mut i = 0;
+    while i < implied.len() {
+        let (t, rest) = implied[i];
+        let both = rest.iter().all(Option::is_some);
+        if !both {
+            for l in rest.iter().flatten() {
+                worst_rest = worst_rest.max((l - l0).abs());
+            }
+            i += 1;
+            continue;
+        }
+        // A double support: the trailing leg is the one in contact before it began.
+        let before = implied[..i]
+            .iter()
+            .rev()
+            .find(|s| !s.1.iter().all(Option::is_some));
+        let Some(&(_, single)) = before else {
+            i += 1;
+            continue;
+        };
+        let trailing = if single[0].is_some() { 0 } else { 1 };
+        let mut points = Vec::new();
+        let mut j = i;
+        while j < implied.len() && implied[j].1.iter().all(Option::is_some) {
+            let (tj, rj) = implied[j];
+            worst_rest = worst_rest.max((rj[1 - trailing].unwrap() - l0).abs());
+            points.push((tj, rj[trailing].unwrap()));
+            j += 1;
+        }
+        let n = points.len() as f64;
+        let (mt, ml) = (
+            points.iter().map(|p| p.0).sum::<f64>() / n,
+            points.iter().map(|p| p.1).sum::<f64>() / n,
+        );
+        let slope = points.iter().map(|p| (p.0 - mt) * (p.1 - ml)).sum::<f64>()
+            / points.iter().map(|p| (p.0 - mt).powi(2)).sum::<f64>();
+        for p in &points {
+            worst_line_fit = worst_line_fit.max((ml + slope * (p.0 - mt) - p.1).abs());
+        }
+        // The push began at the leading leg's touchdown, before the first sample here.
+        assert!(
+            ml + slope * (t - mt) > l0,
+            "the trailing leg has not extended at t = {t}"
+        );
+        worst_slope = worst_slope.max((slope - rho).abs());
+        supports += 1;
+        i = j;
+    }
+    println!(
+        "rest lengths: l0 to {worst_rest:.2e} m; trailing legs' push rate off rho = {rho:.5} m/s by \
+         {worst_slope:.2e} m/s, on their line to {worst_line_fit:.2e} m, over {supports} double supports \
+         ({double} samples); force off the line to the CoM {worst_line:.1e}"
+    );
+    // measured 6 double supports, 2687 interior samples in them
     assert!(
-        worst < 4e-14,
-        "a foot's force is {worst:.3e} off the line to the CoM"
+        supports >= 5 && double > 2000,
+        "{supports} double supports, {double} samples"
+    );
+    // measured 7.3e-9 m
+    assert!(
+        worst_rest < 8e-8,
+        "a leg's implied rest length is {worst_rest:.2e} m off l0"
+    );
+    // measured 1.15e-7 m/s against ρ = 0.045 m/s
+    assert!(
+        worst_slope < 1.2e-6,
+        "the push-off rate is off by {worst_slope:.2e} m/s"
+    );
+    // measured 1.8e-9 m
+    assert!(
+        worst_line_fit < 2e-8,
+        "the trailing leg's rest length is off its line by {worst_line_fit:.2e} m"
+    );
+    // By construction: measured 3.3e-16.
+    assert!(
+        worst_line < 4e-14,
+        "a foot's force is {worst_line:.3e} off the line to the CoM"
     );
 }
 
