@@ -34,7 +34,7 @@
 //! lateral velocity 0.02 m/s) the deviation decays geometrically at the dominant
 //! multiplier: a log-linear fit over half cycles 12–28 gives 0.60967 at the defaults
 //! and 0.52409 at the second set (off the designed radius by 2.4e-5 and 2.0e-4;
-//! tolerance 0.02). Up to 35 half cycles the deviation stays within 1.3 and 13 ×
+//! tolerances 2.5e-4 and 2e-3). Up to 35 half cycles the deviation stays within 1.3 and 13 ×
 //! δ0 ρ^k (the second set's near the integration floor), then sits on that floor
 //! (largest 1.9e-8 and 1.6e-9, scaled); the test holds it under 10 δ0 ρ^k + 1e-6
 //! for all 50.
@@ -203,7 +203,9 @@ fn simulated_multipliers_match_the_design(params: Params) {
     assert!(matrix_error < 1e-3, "M differs from A - BK by {matrix_error:.2e}");
 }
 
-fn spec_perturbation_decays_at_the_designed_rate(params: Params) {
+/// `rate_tolerance`: how far the fitted decay rate may lie from the designed radius,
+/// about ten times what is measured (beside each call).
+fn spec_perturbation_decays_at_the_designed_rate(params: Params, rate_tolerance: f64) {
     let gait = solve(&params);
     let rho = gait.feedback.as_ref().unwrap().spectral_radius();
     // Forward speed +2 %, lateral CoM offset 5 mm, lateral velocity 0.02 m/s.
@@ -246,7 +248,7 @@ fn spec_perturbation_decays_at_the_designed_rate(params: Params) {
     );
     assert!(deviation[0] > 0.5, "the start is off the orbit: {}", deviation[0]);
     assert!(
-        (rate - rho).abs() < 0.02,
+        (rate - rho).abs() < rate_tolerance,
         "the deviation decays at {rate:.5} a half cycle, the design says {rho:.5}"
     );
     for (k, d) in deviation.iter().enumerate() {
@@ -270,10 +272,13 @@ fn simulated_multipliers_match_the_design_at_2_hz_on_stiffer_legs() {
 
 #[test]
 fn spec_perturbation_decays_at_the_designed_rate_at_the_defaults() {
-    spec_perturbation_decays_at_the_designed_rate(Params::default());
+    // measured 0.60967 against 0.60969: 2.4e-5 off
+    spec_perturbation_decays_at_the_designed_rate(Params::default(), 2.5e-4);
 }
 
 #[test]
 fn spec_perturbation_decays_at_the_designed_rate_at_2_hz_on_stiffer_legs() {
-    spec_perturbation_decays_at_the_designed_rate(fast_stiff());
+    // measured 0.52409 against 0.52429: 2.0e-4 off (the second set's deviation nears
+    // the integration floor within the fit's window)
+    spec_perturbation_decays_at_the_designed_rate(fast_stiff(), 2e-3);
 }
