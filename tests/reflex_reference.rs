@@ -139,9 +139,20 @@ struct RateSample {
     rate: f64,
 }
 
-/// Integrates the half cycle from the orbit's apex with RK4 steps of `h` and returns
-/// the rate samples, the touchdown time, the double support and the period.
-fn half_cycle(model: &Model, gait: &Gait, h: f64) -> (Vec<(f64, usize, f64, Stage)>, f64, f64, f64) {
+/// A leg's length rate at an RK4 step's end: (t, leg, l̇, the stage then).
+type LegRate = (f64, usize, f64, Stage);
+
+/// The independent half cycle: the legs' rates at every step end that is not an event,
+/// the left leg's touchdown, the double support and the period, s.
+struct HalfCycle {
+    samples: Vec<LegRate>,
+    touchdown: f64,
+    double_support: f64,
+    period: f64,
+}
+
+/// Integrates the half cycle from the orbit's apex with RK4 steps of `h`.
+fn half_cycle(model: &Model, gait: &Gait, h: f64) -> HalfCycle {
     let a = gait.orbit.apex;
     // The apex on the right leg, its foot at the origin (docs §7: w_z = 0 there).
     let mut y: State = [0.0; 10];
@@ -209,7 +220,14 @@ fn half_cycle(model: &Model, gait: &Gait, h: f64) -> (Vec<(f64, usize, f64, Stag
                 t_lo = t;
                 stage = Stage::Rising;
             }
-            Stage::Rising => return (samples, t_td, t_lo - t_td, t),
+            Stage::Rising => {
+                return HalfCycle {
+                    samples,
+                    touchdown: t_td,
+                    double_support: t_lo - t_td,
+                    period: t,
+                }
+            }
         }
     }
 }
@@ -232,7 +250,12 @@ fn compare(params: Params) -> ([f64; 3], f64) {
         rho: control.push_rate,
     };
     let h = 1e-5;
-    let (samples, t_td, ds, period) = half_cycle(&model, &gait, h);
+    let HalfCycle {
+        samples,
+        touchdown: t_td,
+        double_support: ds,
+        period,
+    } = half_cycle(&model, &gait, h);
     let hc = gait.orbit.half_cycle;
     // The independent half cycle is the orbit's: measured at most 4.2e-13 s (the
     // period), the same with RK4 steps from 1e-4 to 1e-5 s.
@@ -246,7 +269,7 @@ fn compare(params: Params) -> ([f64; 3], f64) {
             "{what}: independent {mine:.15}, orbit {theirs:.15}"
         );
     }
-    let rate = |&(t, leg, rate, stage): &(f64, usize, f64, Stage)| {
+    let rate = |&(t, leg, rate, stage): &LegRate| {
         let (sigma, phase) = if leg == LEFT {
             let phase = if stage == Stage::Double {
                 StancePhase::Leading
