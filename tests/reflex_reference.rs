@@ -19,10 +19,10 @@
 //! reflex's own force, computed by `dynamics::leg_state` from the walker's state, is
 //! of the size of the integration error.
 
-use walker3d::deck::Deck;
-use walker3d::dynamics::{leg_state, Leg};
-use walker3d::gait_solve::Gait;
-use walker3d::reflex::{StancePhase, StanceReference};
+use walker3d::mechanics::deck::Deck;
+use walker3d::mechanics::dynamics::{leg_state, Leg};
+use walker3d::walker::gait_solve::Gait;
+use walker3d::mechanics::reflex::{StancePhase, StanceReference};
 use walker3d::{DeckInput, Params, Placement, Tolerances, Walker};
 
 type V3 = [f64; 3];
