@@ -198,11 +198,11 @@ fn other_walkers_keep_their_pace_on_the_same_decks() {
 
 /// The stop on a deck at 6 m/s² and 2.5 Hz: when it stops (s), measured.
 const STOP_TIME: f64 = 2.407;
-/// The largest total vertical force of that walk (BW), measured: at 2.427 s, as the
-/// standing body catches the walker 20 ms after its stop. It depends on the standing
-/// body (src/standing.rs): a change there moves it, and this figure is to be
-/// updated with it.
-const PEAK_AFTER_STOP_BW: f64 = 6.279;
+/// The largest total vertical force of that walk (BW), measured: 7.454, as the
+/// standing body catches the falling walker just after its stop (6.279 before its
+/// static deflection was taken with the right sign). It depends on the standing body
+/// (src/balance/standing.rs): a change there moves it, and this figure with it.
+const PEAK_AFTER_STOP_BW: f64 = 7.454;
 
 #[test]
 fn beyond_what_it_can_walk_on_it_stops_and_stands_with_its_weight_on_its_feet() {

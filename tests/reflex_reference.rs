@@ -21,8 +21,8 @@
 
 use walker3d::mechanics::deck::Deck;
 use walker3d::mechanics::dynamics::{leg_state, Leg};
-use walker3d::walker::gait_solve::Gait;
 use walker3d::mechanics::reflex::{StancePhase, StanceReference};
+use walker3d::walker::gait_solve::Gait;
 use walker3d::{DeckInput, Params, Placement, Tolerances, Walker};
 
 type V3 = [f64; 3];

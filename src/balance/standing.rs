@@ -3,24 +3,20 @@
 //! (about 5 Hz with a damping ratio near 0.4: the apparent mass of standing people,
 //! Matsumoto & Griffin 2003), horizontally held over the midpoint of its feet by a
 //! critically damped 1 Hz spring and damper, which brings a walker moving at its
-//! walking speed to rest in about a second with a force of about a third of its
-//! weight. Each foot carries half the force.
+//! walking speed to rest in about a second: from v its braking force starts at
+//! 2 ω m v (1.5 body weights from 1.19 m/s), and on the violent deck of
+//! `tests/moving_deck.rs` the vertical force after the stop peaks at 6.3 body weights
+//! (docs/model.md §12 on what that means for a structure). Each foot carries half the
+//! force. Its constants are [`crate::balance::tuning::Standing`].
 
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
+use crate::balance::tuning::Standing;
 use crate::mechanics::deck::Deck;
 use crate::mechanics::dynamics::{com, com_velocity, foot, ix, Constants, Leg, StateVec};
 use crate::mechanics::gait::Fall;
 use crate::mechanics::integrate::IntegrationError;
-
-/// Vertical natural frequency and damping ratio of the standing body, Hz and 1.
-pub const VERTICAL_HZ: f64 = 5.0;
-pub const VERTICAL_DAMPING: f64 = 0.4;
-/// Horizontal natural frequency of the standing body (critically damped), Hz.
-pub const HORIZONTAL_HZ: f64 = 1.0;
-/// Longest integration step of the standing body, s (a tenth of its vertical period).
-const MAX_STEP: f64 = 0.02 / VERTICAL_HZ;
 
 /// Why a walker stopped walking.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -72,16 +68,13 @@ impl std::fmt::Display for StopReason {
 }
 
 /// When and why the walker stopped walking, and how high its CoM was above its foot
-/// centres then (it stands up from there, `RISE`).
+/// centres then (it stands up from there, [`Standing::rise`]).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Stop {
     pub time: f64,
     pub reason: StopReason,
     pub height: f64,
 }
-
-/// How long the stopped walker takes to stand up from where its CoM was, s.
-pub const RISE: f64 = 1.0;
 
 impl std::fmt::Display for Stop {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -104,16 +97,19 @@ pub struct Body {
     c_v: f64,
     /// Height of the CoM above the foot centres when standing, m.
     pub height: f64,
-    /// How it stands up: from the CoM's height at the stop, at its time.
+    /// How it stands up: from the CoM's height at the stop, at its time, over `rise`.
     rise_from: f64,
     rise_at: f64,
+    rise: f64,
+    /// The longest integration step, s.
+    max_step: f64,
 }
 
 impl Body {
-    pub fn new(k: &Constants) -> Self {
+    pub fn new(k: &Constants, standing: &Standing) -> Self {
         let (w_h, w_v) = (
-            2.0 * std::f64::consts::PI * HORIZONTAL_HZ,
-            2.0 * std::f64::consts::PI * VERTICAL_HZ,
+            2.0 * std::f64::consts::PI * standing.horizontal_hz,
+            2.0 * std::f64::consts::PI * standing.vertical_hz,
         );
         Self {
             m: k.m,
@@ -121,10 +117,12 @@ impl Body {
             k_h: k.m * w_h * w_h,
             c_h: 2.0 * k.m * w_h,
             k_v: k.m * w_v * w_v,
-            c_v: 2.0 * VERTICAL_DAMPING * k.m * w_v,
+            c_v: 2.0 * standing.vertical_damping * k.m * w_v,
             height: k.l0,
             rise_from: k.l0,
             rise_at: f64::MIN,
+            rise: standing.rise,
+            max_step: standing.max_step / standing.vertical_hz,
         }
     }
 
@@ -138,22 +136,22 @@ impl Body {
     }
 
     /// The height it stands at, at `t`: from the stop's to its own along a smooth
-    /// step (zero rate at both ends) over RISE.
+    /// step (zero rate at both ends) over its rise time.
     fn height_at(&self, t: f64) -> f64 {
-        let s = ((t - self.rise_at) / RISE).clamp(0.0, 1.0);
+        let s = ((t - self.rise_at) / self.rise).clamp(0.0, 1.0);
         self.rise_from + (self.height - self.rise_from) * s * s * (3.0 - 2.0 * s)
     }
 
-    /// The CoM's offset from where it stands: over the feet's midpoint, `height`
-    /// above the foot centres (the deck plus the foot radius), less the static sag
-    /// m g / k_v.
+    /// The CoM's offset from where its spring is at rest: over the feet's midpoint,
+    /// `height` above the foot centres (the deck plus the foot radius) plus the static
+    /// deflection m g / k_v, so that the body's weight holds it at `height`.
     fn offset(&self, k: &Constants, t: f64, y: &StateVec, deck: &Deck) -> Vector3<f64> {
         let mid = 0.5 * (foot(y, Leg::Left) + foot(y, Leg::Right));
         let r = com(y);
         Vector3::new(
             r.x - mid.x,
             r.y - mid.y,
-            r.z - (deck.height(t) + k.r_foot + self.height_at(t)) + self.m * self.g / self.k_v,
+            r.z - (deck.height(t) + k.r_foot + self.height_at(t)) - self.m * self.g / self.k_v,
         )
     }
 
@@ -194,9 +192,9 @@ impl Body {
     }
 
     /// Advances the standing body from t0 to t1 (classical Runge–Kutta in steps of
-    /// at most MAX_STEP).
+    /// at most a fiftieth of its vertical period, [`Standing::max_step`]).
     pub fn advance(&self, k: &Constants, y: &mut StateVec, t0: f64, t1: f64, deck: &Deck) {
-        let n = ((t1 - t0) / MAX_STEP).ceil().max(1.0) as usize;
+        let n = ((t1 - t0) / self.max_step).ceil().max(1.0) as usize;
         let h = (t1 - t0) / n as f64;
         let axpy = |y: &StateVec, d: &StateVec, s: f64| {
             let mut out = *y;
@@ -215,5 +213,76 @@ impl Body {
                 y[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! The standing body against the closed-form responses of its oscillators.
+
+    use super::*;
+    use crate::mechanics::dynamics::{set_foot, N};
+    use crate::params::Params;
+    use nalgebra::Vector2;
+
+    /// A body standing on a still deck, its feet ±0.1 m either side of the origin,
+    /// its CoM displaced from where it stands by `offset` and moving at `velocity`.
+    fn displaced(offset: Vector3<f64>, velocity: Vector3<f64>) -> (Constants, Body, StateVec) {
+        let k = Constants::new(&Params::default());
+        let body = Body::new(&k, &Standing::default());
+        let mut y = [0.0; N];
+        set_foot(&mut y, Leg::Left, Vector2::new(0.0, 0.1));
+        set_foot(&mut y, Leg::Right, Vector2::new(0.0, -0.1));
+        let rest = k.r_foot + body.height;
+        for a in 0..3 {
+            y[ix::R + a] = offset[a] + if a == 2 { rest } else { 0.0 };
+            y[ix::V + a] = velocity[a];
+        }
+        (k, body, y)
+    }
+
+    #[test]
+    fn vertically_it_is_a_5_hz_oscillator_damped_at_0_4() {
+        let standing = Standing::default();
+        let (w, zeta) = (
+            2.0 * std::f64::consts::PI * standing.vertical_hz,
+            standing.vertical_damping,
+        );
+        let wd = w * (1.0 - zeta * zeta).sqrt();
+        let e0 = 0.01;
+        let (k, body, mut y) = displaced(Vector3::new(0.0, 0.0, e0), Vector3::zeros());
+        let rest = y[ix::R + 2] - e0;
+        let mut worst = 0.0f64;
+        for i in 0..400 {
+            let t = i as f64 * 1e-3;
+            let exact = e0 * (-zeta * w * t).exp() * ((wd * t).cos() + zeta * w / wd * (wd * t).sin());
+            worst = worst.max((y[ix::R + 2] - rest - exact).abs());
+            body.advance(&k, &mut y, t, t + 1e-3, &Deck::STILL);
+        }
+        // Measured: 2e-10 m of a 1 cm start (classical Runge-Kutta at 1 ms).
+        assert!(worst < 2e-9, "vertical response off by {worst:.2e} m");
+    }
+
+    #[test]
+    fn horizontally_it_is_critically_damped_at_1_hz_and_brakes_at_2_omega_m_v() {
+        let w = 2.0 * std::f64::consts::PI * Standing::default().horizontal_hz;
+        let v0 = 1.19;
+        let (k, body, mut y) = displaced(Vector3::zeros(), Vector3::new(v0, 0.0, 0.0));
+        // What the stop puts into the deck at once: the braking force 2 ω m v0.
+        let braking = -body.force(&k, 0.0, &y, &Deck::STILL).x / (k.m * k.g);
+        assert!(
+            (braking - 2.0 * w * v0 / k.g).abs() < 1e-12,
+            "braking {braking} BW"
+        );
+        assert!((braking - 1.524).abs() < 1e-3, "braking {braking} BW");
+        let mut worst = 0.0f64;
+        for i in 0..2000 {
+            let t = i as f64 * 1e-3;
+            let exact = v0 * t * (-w * t).exp();
+            worst = worst.max((y[ix::R] - exact).abs());
+            body.advance(&k, &mut y, t, t + 1e-3, &Deck::STILL);
+        }
+        // Measured: 1e-13 m.
+        assert!(worst < 1e-11, "horizontal response off by {worst:.2e} m");
     }
 }

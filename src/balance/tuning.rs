@@ -117,18 +117,17 @@ pub struct Standing {
     /// Its vertical damping ratio, 1; 0.4 (the same source: 0.3–0.5).
     pub vertical_damping: f64,
     /// Horizontal natural frequency with which the standing body is held over the
-    /// midpoint of its feet, Hz; 1 (critically damped). Slow against the vertical: a
-    /// standing person sways over the feet at well below 1 Hz.
+    /// midpoint of its feet, Hz; 1 (critically damped). It brings a walker at walking
+    /// speed to rest in about a second; its braking force starts at 2 ω m v (1.5 body
+    /// weights from 1.19 m/s), more than people put into the ground when they stop
+    /// (docs/model.md §12).
     pub horizontal_hz: f64,
     /// How long the walker takes to stand up from where its CoM was at the stop to
     /// its standing height, s; 1.
     pub rise: f64,
-    /// How long the walker takes to come to rest horizontally from its speed at the
-    /// stop, s; 1. People stop from walking speed within one to two steps
-    /// (Jaeger & Vanitchatchavan 1992); its braking force peaks at 1.5 v / `halt`
-    /// (0.18 BW from 1.19 m/s).
-    pub halt: f64,
-    /// The longest integration step, as a fraction of the vertical period, 1; 1/50.
+    /// The longest integration step of the standing body, as a fraction of its
+    /// vertical period, 1; 1/50 (classical Runge–Kutta; `standing`'s tests check its
+    /// free response against the closed form).
     pub max_step: f64,
 }
 
@@ -139,7 +138,6 @@ impl Default for Standing {
             vertical_damping: 0.4,
             horizontal_hz: 1.0,
             rise: 1.0,
-            halt: 1.0,
             max_step: 0.02,
         }
     }

@@ -491,7 +491,9 @@ impl Walker {
 
     /// The body a stopped walker stands on.
     fn body(&self) -> Option<Body> {
-        self.state.stopped.map(|stop| Body::new(&self.k).after(&stop))
+        self.state
+            .stopped
+            .map(|stop| Body::new(&self.k, &self.gait.tuning.standing).after(&stop))
     }
 
     /// Advances the standing walker by `dt` on the deck's motion `input`.
