@@ -59,8 +59,9 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
+from hsi import cosim  # noqa: E402
 from hsi.modal_bridge import Bridge, crossing  # noqa: E402
-from hsi.pedestrian import Pedestrian, PedestrianError  # noqa: E402
+from hsi.pedestrian import PedestrianError  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 STEEL_E = 210e9  # Pa; only E I matters for the bending modes
@@ -85,9 +86,10 @@ class OpenSeesBeam:
 
     The interface is ModalBridge's: `load(x, force_xyz)` accumulates a point load for
     the next step, `step()` advances dt with it, `motion(x)` and `acceleration(x)` read
-    the deck. OpenSees has one model a process: making an OpenSeesBeam wipes the last.
-    `timing` holds the wall seconds spent in building the model and its modes
-    (`setup`), in OpenSees's analyze and in rebuilding the load pattern (`loads`)."""
+    the deck; `loads` and `advance` are hsi.cosim's protocol. OpenSees has one model a
+    process: making an OpenSeesBeam wipes the last. `timing` holds the wall seconds
+    spent in building the model and its modes (`setup`), in OpenSees's analyze and in
+    rebuilding the load pattern (`pattern`)."""
 
     def __init__(self, bridge, dt, elements=20, log=None):
         import openseespy.opensees as ops
@@ -104,7 +106,7 @@ class OpenSeesBeam:
         self.ei_vertical = bridge.flexural_rigidity("vertical")
         self.ei_lateral = bridge.flexural_rigidity("lateral")
         self.area = self.mass / STEEL_DENSITY
-        self.timing = {"analyze": 0.0, "loads": 0.0, "setup": 0.0}
+        self.timing = {"analyze": 0.0, "pattern": 0.0, "setup": 0.0}
         self.time = 0.0
         self._loads = {}  # node -> [Fx, Fy, Fz, Mx, My, Mz] for the next step
         start = time.perf_counter()
@@ -189,6 +191,25 @@ class OpenSeesBeam:
         """Adds a point load (N, on the structure) at x on the axis to the next step's
         loads: nodal forces and consistent moments by the Hermite cubics, the axial
         force shared linearly. A load off the span is on an abutment and is dropped."""
+        self._share(x, force_xyz, self._loads)
+
+    def loads(self, walkers_loads):
+        """The nodal loads {node: [Fx, Fy, Fz, Mx, My, Mz]} of the walkers' point loads
+        (a list per walker of (x, force_xyz) on the structure), shared as load() does:
+        the cosim.run protocol."""
+        nodal = {}
+        for walker in walkers_loads:
+            for x, force in walker:
+                self._share(x, force, nodal)
+        return nodal
+
+    def advance(self, start, end):
+        """One Newmark step with the nodal loads at its end (`start`, those of the last
+        step, are already in OpenSees's state): the cosim.run protocol."""
+        self._loads = end
+        self.step()
+
+    def _share(self, x, force_xyz, nodal):
         if not 0.0 <= x <= self.span:
             return
         fx, fy, fz = force_xyz
@@ -196,7 +217,7 @@ class OpenSeesBeam:
         n1, n2, n3, n4 = hermite(xi, self.length)
         # lateral v with rz = dv/dx; vertical w with ry = -dw/dx
         for tag, axial, shear, slope in ((node, 1 - xi, n1, n2), (node + 1, xi, n3, n4)):
-            loads = self._loads.setdefault(tag, [0.0] * 6)
+            loads = nodal.setdefault(tag, [0.0] * 6)
             loads[0] += axial * fx
             loads[1] += shear * fy
             loads[2] += shear * fz
@@ -222,7 +243,7 @@ class OpenSeesBeam:
         middle = time.perf_counter()
         status = self.ops.analyze(1, self.dt)
         end = time.perf_counter()
-        self.timing["loads"] += middle - start
+        self.timing["pattern"] += middle - start
         self.timing["analyze"] += end - middle
         if status != 0:
             raise RuntimeError(f"OpenSees analyze failed (status {status}) at t = {self.time:.4f} s")
@@ -251,83 +272,31 @@ class OpenSeesBeam:
         return self._interpolate(x, self.ops.nodeAccel)
 
 
-def _loaded_point(feet, fallback):
-    """The force-weighted mean contact point (weights Fz) of the feet on the deck, as
-    in modal_bridge.crossing."""
-    loaded = [(px, f[2]) for contact, px, _, f in feet if contact and f[2] > 0]
-    weight = sum(w for _, w in loaded)
-    return sum(px * w for px, w in loaded) / weight if weight > 0 else fallback
-
-
 def cosimulate(structure, feedback=True, parameters=None, version="fmi3", duration=None, path=None):
     """One pedestrian crossing of `structure` (an OpenSeesBeam) from x = 0, stepped at
-    its dt; ends as modal_bridge.crossing does (no foot on the span and the CoM past
-    L) or after `duration`. Returns numpy arrays by name (time; acc_y, acc_z, disp_y,
-    disp_z at midspan; Fz, the walker's total vertical GRF; x_load, the weighted
-    contact point) and `timing`: wall seconds in the FMU's doStep, in fmpy's get and
-    set calls, in OpenSees's analyze, in the loads (shape functions and the load
-    pattern), in reading the motion under the walker, in recording the midspan, and
-    the whole loop (`total`). OpenSees starts from rest with zero acceleration, so the
-    walker's load at t = 0 counts as zero over the first half step (the modal model
-    holds it: 0.3 N s of impulse apart).
-    A failing FMU raises PedestrianError with the partial results in `.partial`."""
-    dt, span = structure.dt, structure.span
-    params = {"x0": 0.0, **(parameters or {})}
-    walker = Pedestrian(path, version, params)
-    mid = span / 2
-    limit = duration if duration is not None else 10.0 + span / 0.3
-    rows = []
-    clock = {"motion": 0.0, "record": 0.0}
-    loop_start = time.perf_counter()
+    its dt by the master loop of hsi.cosim, as modal_bridge.crossing is; ends as that
+    does (no foot on the span and the CoM past L) or after `duration`. Returns
+    cosim.crossing's arrays (time; acc_y, acc_z, disp_y, disp_z at midspan; Fz, the
+    walker's total vertical GRF; x_load, the loaded point; ...) and `timing`: wall
+    seconds in the FMU's doStep, in fmpy's get and set calls, in OpenSees's analyze,
+    in the loads (shape functions, `loads`, and the load pattern, `pattern`), in
+    reading the motion under the walker, in recording the midspan, and the whole loop
+    (`total`). OpenSees starts from rest with zero acceleration, so the walker's load
+    at t = 0 counts as zero over the first half step (the modal model holds it: 0.3 N
+    s of impulse apart). A failing FMU raises PedestrianError with the partial results
+    in `.partial`."""
 
-    def record(t, feet, x_load):
-        start = time.perf_counter()
-        _, ay, az = structure.acceleration(mid)
-        (_, uy, uz), _ = structure.motion(mid)
-        rows.append([t, ay, az, uy, uz, feet[0][3][2] + feet[1][3][2], x_load])
-        clock["record"] += time.perf_counter() - start
-
-    def results():
-        table = np.array(rows)
-        names = ["time", "acc_y", "acc_z", "disp_y", "disp_z", "Fz", "x_load"]
-        out = {name: table[:, i] for i, name in enumerate(names)}
-        timing = dict(walker.timing, **structure.timing, **clock)
-        timing.update(total=time.perf_counter() - loop_start, steps=len(rows) - 1)
-        out["timing"] = timing
-        out["feedback"] = feedback
+    def with_structure_timing(out):
+        out["timing"].update(structure.timing)
         return out
 
     try:
-        feet = walker.feet()
-        x_load = _loaded_point(feet, params["x0"])
-        record(0.0, feet, x_load)
-        t = 0.0
-        for k in range(int(round(limit / dt))):
-            if feedback:
-                start = time.perf_counter()
-                displacement, velocity = structure.motion(x_load)
-                clock["motion"] += time.perf_counter() - start
-                walker.set_deck(displacement, velocity)
-            walker.step(t, dt)
-            t = (k + 1) * dt
-            feet = walker.feet()
-            com_x = walker.get(["com_x"])[0]
-            start = time.perf_counter()
-            for contact, px, _, (fx, fy, fz) in feet:
-                if contact:
-                    structure.load(px, (-fx, -fy, -fz))
-            structure.timing["loads"] += time.perf_counter() - start
-            structure.step()
-            x_load = _loaded_point(feet, x_load)
-            record(t, feet, x_load)
-            if duration is None and com_x > span and not any(c and px <= span for c, px, _, _ in feet):
-                break
+        out = cosim.crossing(structure, structure.span, feedback, parameters, version, duration, path)
     except PedestrianError as error:
-        error.partial = results()
+        if hasattr(error, "partial"):  # not when the walker could not be made
+            error.partial = with_structure_timing(error.partial)
         raise
-    finally:
-        walker.close()
-    return results()
+    return with_structure_timing(out)
 
 
 def closed_form_hz(bridge, direction, n):
@@ -442,7 +411,7 @@ def _per_second(timing, simulated):
         "FMU doStep": timing["doStep"],
         "fmpy get/set": timing["get"] + timing["set"],
         "OpenSees analyze": timing["analyze"],
-        "OpenSees loads": timing["loads"],
+        "OpenSees loads": timing["loads"] + timing["pattern"],
         "OpenSees motion read": timing["motion"],
         "midspan record": timing["record"],
     }

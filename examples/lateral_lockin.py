@@ -56,6 +56,7 @@ import numpy as np
 from scipy.linalg import expm
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from hsi import cosim  # noqa: E402
 from hsi.pedestrian import Pedestrian, PedestrianError, fmu_path  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -126,6 +127,25 @@ def damping_from_work(deck_work, cycles, omega, amplitude):
 # The walker on a prescribed sway
 
 
+class PrescribedSway:
+    """A deck that moves laterally as given, d = A sin(wt), v = A w cos(wt), whatever
+    the walker does: the structure of cosim.run for the prescribed-motion runs (its
+    loads change nothing). The motion is taken from the arrays at the step's index."""
+
+    def __init__(self, displacement, velocity, dt):
+        self.displacement, self.velocity, self.dt = displacement, velocity, dt
+        self.k = 0
+
+    def motion(self, x):
+        return (0.0, self.displacement[self.k], 0.0), (0.0, self.velocity[self.k], 0.0)
+
+    def loads(self, walkers_loads):
+        return None
+
+    def advance(self, start, end):
+        self.k += 1
+
+
 def prescribed_sway(frequency, amplitude, t_start=0.0, feedback=True, duration=30.0, settle=6.0,
                     dt=1e-3, path=None, parameters=None, walker=Pedestrian):  # fmt: skip
     """One walker on a deck swaying A sin(wt) laterally. Returns a dict: c_p from the
@@ -137,32 +157,27 @@ def prescribed_sway(frequency, amplitude, t_start=0.0, feedback=True, duration=3
     i0, i1, cycles = whole_cycles(n + 1, dt, frequency, settle)
     t = np.arange(n + 1) * dt
     d, v = amplitude * np.sin(omega * t), amplitude * omega * np.cos(omega * t)
-    fy = np.zeros(n + 1)
-    work = np.zeros(n + 1)
-    touchdowns = 0
+    rows = []  # Fy, deck_work, contact_left, contact_right at each communication point
     params = dict(parameters or {}, t_start=t_start, feedback=bool(feedback))
     result = dict(frequency=frequency, amplitude=amplitude, t_start=t_start, feedback=bool(feedback),
                   cycles=cycles, fell=None)  # fmt: skip
+
+    def record(now):
+        (fy, work), feet = now.values[0], now.feet[0]
+        rows.append((fy, work, feet[0][0], feet[1][0]))
+
     pedestrian = walker(path=path, parameters=params)
     try:
-        fy[0], work[0] = pedestrian.get(["Fy", "deck_work"])
-        contact = pedestrian.get_booleans(["contact_left", "contact_right"])
-        for k in range(n):
-            pedestrian.set_deck((0.0, d[k], 0.0), (0.0, v[k], 0.0))
-            try:
-                pedestrian.step(t[k], dt)
-            except PedestrianError as error:
-                result["fell"] = f"t = {t[k]:.3f} s: {error}"
-                break
-            fy[k + 1], work[k + 1] = pedestrian.get(["Fy", "deck_work"])
-            now = pedestrian.get_booleans(["contact_left", "contact_right"])
-            if i0 <= k < i1:
-                touchdowns += sum(1 for was, is_ in zip(contact, now) if is_ and not was)
-            contact = now
+        cosim.run(PrescribedSway(d, v, dt), [pedestrian], n, read=["Fy", "deck_work"], record=record)
+    except PedestrianError as error:
+        result["fell"] = f"t = {error.time:.3f} s: {error}"
     finally:
         pedestrian.close()
     if result["fell"]:
         return dict(result, c=math.nan, c_work=math.nan, m=math.nan, step_frequency=math.nan)
+    fy, work, contact = np.array([r[0] for r in rows]), np.array([r[1] for r in rows]), np.array([r[2:] for r in rows])
+    # touchdowns in the steps k = i0 .. i1 - 1: a foot in contact at k + 1 that was not at k
+    touchdowns = int(np.sum(contact[i0 + 1 : i1 + 1] & ~contact[i0:i1]))
     force = -fy[i0:i1]  # on the structure
     return dict(
         result,
@@ -217,6 +232,7 @@ class LateralMode:
     between the step's ends (the matrix exponential of the augmented system)."""
 
     def __init__(self, mode, dt, y0=0.0, v0=0.0):
+        self.dt = dt
         a = np.array([[0.0, 1.0], [-mode.stiffness / mode.mass, -mode.damping / mode.mass]])
         augmented = np.zeros((4, 4))
         augmented[:2, :2] = a
@@ -231,49 +247,46 @@ class LateralMode:
         self.state = self.phi @ self.state + self.g0 * force_start + self.g1 * (force_end - force_start)
         return self.state
 
+    # the cosim.run protocol: every walker at the antinode (mode shape 1)
+
+    def motion(self, x):
+        """The sway (0, y, 0) and its velocity (0, y', 0), wherever the walker is."""
+        return (0.0, self.state[0], 0.0), (0.0, self.state[1], 0.0)
+
+    def loads(self, walkers_loads):
+        """The lateral force (N) of the walkers' point loads (minus their Fy)."""
+        return sum(sum(force[1] for _, force in walker) for walker in walkers_loads)
+
+    def advance(self, start, end):
+        self.step(start, end)
+
 
 def coupled_run(mode, walkers, duration, y0, dt=1e-3, feedback=True, path=None, parameters=None, gait_period=None):
     """N walkers at the antinode of the mode, stepping on at t_start = i T/N in the first
     gait cycle (their own lateral forces then cancel), the mode released from y0 at
-    rest. Each step: every walker gets the mode's y and y' and steps; the mode then
-    advances with the walkers' total force -sum Fy, linear over the step. Returns
-    time, y, the number of walkers, and `fell` (None or the first fall's message; the
-    run stops there)."""
+    rest. Each step (cosim.run): every walker gets the mode's y and y' and steps; the
+    mode then advances with the walkers' total force -sum Fy, linear over the step.
+    Returns time, y, the number of walkers, and `fell` (None or the first fall's
+    message; the run stops there)."""
     params = dict(parameters or {}, feedback=bool(feedback))
     if gait_period is None:
         with Pedestrian(path=path, parameters=params) as probe:
             gait_period = 2.0 / probe.get(["f_step"])[0]
     crowd = []
+    y, fell = [], None
     try:
         for i in range(walkers):
             p = dict(params, t_start=i * gait_period / walkers)
             crowd.append(Pedestrian(path=path, parameters=p, name=f"walker{i}"))
-        n = int(round(duration / dt))
         beam = LateralMode(mode, dt, y0=y0)
-        y = np.zeros(n + 1)
-        y[0] = y0
-        force = -sum(w.get(["Fy"])[0] for w in crowd)
-        fell = None
-        for k in range(n):
-            t = k * dt
-            deck_y, deck_v = beam.state
-            new_force = 0.0
-            try:
-                for w in crowd:
-                    w.set_deck((0.0, deck_y, 0.0), (0.0, deck_v, 0.0))
-                    w.step(t, dt)
-                    new_force -= w.get(["Fy"])[0]
-            except PedestrianError as error:
-                fell = f"t = {t:.3f} s: {error}"
-                n = k
-                break
-            beam.step(force, new_force)
-            force = new_force
-            y[k + 1] = beam.state[0]
+        try:
+            cosim.run(beam, crowd, int(round(duration / dt)), record=lambda now: y.append(beam.state[0]))
+        except PedestrianError as error:
+            fell = f"t = {error.time:.3f} s: {error}"
     finally:
         for w in crowd:
             w.close()
-    return dict(time=np.arange(n + 1) * dt, y=y[: n + 1], walkers=walkers, fell=fell)
+    return dict(time=np.arange(len(y)) * dt, y=np.array(y), walkers=walkers, fell=fell)
 
 
 def extremes(time_, y, t_from=0.0):

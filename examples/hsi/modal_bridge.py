@@ -13,13 +13,13 @@ loads no mode. The deck at x moves by u(x) = sum_n q_n phi_n(x) in each directio
 """
 
 import math
-import time
 from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.linalg import expm
 
+from . import cosim
 from .pedestrian import Pedestrian, PedestrianError
 
 VERTICAL, LATERAL = 2, 1  # index of the direction in (x, y, z)
@@ -131,6 +131,21 @@ class ModalBridge:
         longitudinal modes) at x to the loads of the next step."""
         self.force += self.modal_force(x, force_xyz)
 
+    def loads(self, walkers_loads):
+        """The modal forces (N) of the walkers' point loads (a list per walker of (x,
+        force_xyz) on the structure): the cosim.run protocol."""
+        p = np.zeros(len(self.omega))
+        for walker in walkers_loads:
+            for x, force in walker:
+                p += self.modal_force(x, force)
+        return p
+
+    def advance(self, start, end):
+        """One step with the mean of the modal forces at its start and end held
+        (trapezoidal; the cosim.run protocol)."""
+        self.force += 0.5 * (start + end)
+        self.step()
+
     def step(self):
         """Advances dt with the accumulated loads held, then clears them."""
         p = self.force / self.modal_mass
@@ -153,26 +168,21 @@ class ModalBridge:
     def acceleration(self, x):
         """(ax, ay, az) of the deck at x (m/s^2) at the end of the last step, with the
         modal force held over that step."""
-        modal = self.held / self.modal_mass - 2 * self.zeta * self.omega * self.qd - self.omega**2 * self.q
-        return self._project(x, modal)
+        return self._project(x, self.modal_acceleration())
+
+    def modal_acceleration(self):
+        """q'' of every mode at the end of the last step, with its held force."""
+        return self.held / self.modal_mass - 2 * self.zeta * self.omega * self.qd - self.omega**2 * self.q
 
     def energy(self):
         """Kinetic plus strain energy of the modes (J)."""
         return 0.5 * self.modal_mass * float(self.qd @ self.qd + (self.omega * self.q) @ (self.omega * self.q))
 
 
-def _loaded_point(feet, fallback):
-    """The force-weighted mean contact point: the feet on the deck weighted by their
-    vertical forces (fallback when none carries load)."""
-    weight = sum(f[3][2] for f in feet if f[0] and f[3][2] > 0)
-    if weight <= 0:
-        return fallback
-    return sum(f[1] * f[3][2] for f in feet if f[0] and f[3][2] > 0) / weight
-
-
 def crossing(bridge, dt=1e-3, feedback=True, parameters=None, version="fmi3", duration=None, path=None):
     """One pedestrian crossing from x = 0 to L (walker parameters by FMU name; x0 = 0
-    unless given; `path` an FMU file, else hsi.pedestrian.fmu_path(version)).
+    unless given; `path` an FMU file, else hsi.pedestrian.fmu_path(version)), the
+    master loop of hsi.cosim.
 
     Each step of dt from t: with feedback, the deck's displacement and velocity at the
     walker are set as the FMU's deck inputs, taken at the force-weighted mean of the
@@ -182,88 +192,28 @@ def crossing(bridge, dt=1e-3, feedback=True, parameters=None, version="fmi3", du
     and step to t + dt. Without feedback the FMU's deck inputs stay zero (a still deck).
 
     Ends when the CoM is past L and no foot is on the span (or after `duration`).
-    Returns numpy arrays by name, one row per communication point: time; acc_y,
-    acc_z, disp_y, disp_z (midspan); q, qd, qdd (modal coordinates, a column per mode
-    in the ModalBridge's order); Fx, Fy, Fz (the walker's total ground reaction force,
-    N) and force (the three as columns), Fz_left, Fz_right; x_load (the weighted
-    contact point); com_x; contact_left, contact_right (the walker's flags);
-    deck_work (the FMU's: work of the deck on the walker) and bridge_work (work of the
-    loads on the modes); and `timing`: wall seconds in doStep, in fmpy's get and set
-    calls, in the structure (loads, modal steps, deck motion) and in all, and steps.
-    A failing FMU raises PedestrianError with the results so far in `.partial`."""
+    Returns cosim.crossing's arrays (midspan acc_y, acc_z, disp_y, disp_z, the
+    walker's forces, x_load, com_x, com_v, the deck inputs deck_d and deck_v,
+    contacts, deck_work, timing with `structure`) and q, qd, qdd (modal coordinates,
+    a column per mode in the ModalBridge's order) and bridge_work (work of the loads
+    on the modes). A failing FMU raises PedestrianError with the results so far in
+    `.partial`."""
     deck = ModalBridge(bridge, dt)
-    params = {"x0": 0.0, **(parameters or {})}
-    walker = Pedestrian(path, version, params)
-    mid = bridge.span / 2
-    shapes_mid = deck.shapes(mid)
-    limit = duration if duration is not None else 10.0 + bridge.span / 0.3
-    steps = int(round(limit / dt))
-    names = ["time", "acc_y", "acc_z", "disp_y", "disp_z", "Fx", "Fy", "Fz", "Fz_left", "Fz_right"]
-    names += ["x_load", "com_x", "contact_left", "contact_right", "deck_work", "bridge_work"]
-    rows, modes = [], []
-    timing = {"structure": 0.0}
-    begin = time.perf_counter()
 
-    def modal_load(feet):
-        p = np.zeros(len(deck.omega))
-        for contact, px, _, (fx, fy, fz) in feet:
-            if contact:
-                p -= deck.modal_force(px, (fx, fy, fz))
-        return p
+    def modes():
+        return np.concatenate([deck.q, deck.qd, deck.modal_acceleration(), [deck.work]])
 
-    def record(t, feet, x_load, com_x, deck_work):
-        qdd = deck.held / deck.modal_mass - 2 * deck.zeta * deck.omega * deck.qd - deck.omega**2 * deck.q
-        acc, disp = shapes_mid * qdd, shapes_mid * deck.q
-        forces = [feet[0][3][i] + feet[1][3][i] for i in range(3)]
-        rows.append(
-            [t, acc @ deck.lateral, acc @ deck.vertical, disp @ deck.lateral, disp @ deck.vertical, *forces]
-            + [feet[0][3][2], feet[1][3][2], x_load, com_x, feet[0][0], feet[1][0], deck_work, deck.work]
-        )
-        modes.append(np.concatenate([deck.q, deck.qd, qdd]))
-
-    def results():
-        table, m = np.array(rows), np.array(modes)
-        out = {name: table[:, i] for i, name in enumerate(names)}
-        out["contact_left"] = out["contact_left"].astype(bool)
-        out["contact_right"] = out["contact_right"].astype(bool)
-        out["force"] = table[:, 5:8]
-        n = len(deck.omega)
-        out["q"], out["qd"], out["qdd"] = m[:, :n], m[:, n : 2 * n], m[:, 2 * n :]
-        out["timing"] = dict(walker.timing, **timing, total=time.perf_counter() - begin, steps=len(rows) - 1)
-        out["feedback"] = feedback
+    def split(out):
+        n, m = len(deck.omega), out.pop("extra")
+        out["q"], out["qd"], out["qdd"], out["bridge_work"] = m[:, :n], m[:, n : 2 * n], m[:, 2 * n : 3 * n], m[:, -1]
         return out
 
     try:
-        feet = walker.feet()
-        p = modal_load(feet)
-        x_load = _loaded_point(feet, params["x0"])
-        record(0.0, feet, x_load, *walker.get(["com_x", "deck_work"]))
-        for k in range(steps):
-            t = k * dt
-            if feedback:
-                start = time.perf_counter()
-                displacement, velocity = deck.motion(x_load)
-                timing["structure"] += time.perf_counter() - start
-                walker.set_deck(displacement, velocity)
-            walker.step(t, dt)
-            new = walker.feet()
-            com_x, deck_work = walker.get(["com_x", "deck_work"])
-            start = time.perf_counter()
-            p_new = modal_load(new)
-            deck.force += 0.5 * (p + p_new)
-            deck.step()
-            feet, p = new, p_new
-            x_load = _loaded_point(feet, x_load)
-            timing["structure"] += time.perf_counter() - start
-            record((k + 1) * dt, feet, x_load, com_x, deck_work)
-            if duration is None and com_x > bridge.span and not any(c and px <= bridge.span for c, px, _, _ in feet):
-                break
+        return split(cosim.crossing(deck, bridge.span, feedback, parameters, version, duration, path, extra=modes))
     except PedestrianError as error:
-        error.partial = results()
+        if hasattr(error, "partial"):  # not when the walker could not be made
+            error.partial = split(error.partial)
         raise
-    finally:
-        walker.close()
-    return results()
 
 
 def step_frequency(t, contact):

@@ -186,15 +186,21 @@ class Pedestrian:
         the deck, its contact point in the structure's material frame (m), and the
         ground reaction force ON THE WALKER (N). The load on the structure is minus
         that force at that point."""
+        return self.feet_and([])[0]
+
+    def feet_and(self, names):
+        """(feet(), the reals named): one get call for both, as a master loop wants."""
         start = time.perf_counter()
-        values = self._call("get", lambda: self._get_reals(self._feet_vr))
+        vr = self._feet_vr + [self.vr[n] for n in names] if names else self._feet_vr
+        values = self._call("get", lambda: self._get_reals(vr))
         contact = self._call("getBoolean", lambda: self.fmu.getBoolean(self._contact_vr))
         self.timing["get"] += time.perf_counter() - start
-        left, right = values[:5], values[5:]
-        return [
+        left, right = values[:5], values[5:10]
+        feet = [
             (bool(contact[0]), left[3], left[4], (left[0], left[1], left[2])),
             (bool(contact[1]), right[3], right[4], (right[0], right[1], right[2])),
         ]
+        return feet, list(values[10:])
 
     def close(self):
         """Terminates and frees the instance (also after a failed step)."""

@@ -10,7 +10,8 @@ times the static influence line); and, at resonance without feedback, the peak
 midspan acceleration against the Setra / HiVoSS moving harmonic load whose amplitude
 is the FMU's own first harmonic on a still deck. With feedback both FMI versions
 complete the crossing and agree, and the energy the loads put into the modes is the
-energy the deck takes from the walker."""
+energy the deck takes from the walker through the velocities it is given (the rest
+is the displacement jumps of its one set of deck inputs)."""
 
 import math
 import os
@@ -24,11 +25,14 @@ from fmpy import simulate_fmu
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 EXAMPLES = os.path.join(ROOT, "examples")
 sys.path.insert(0, EXAMPLES)
+from hsi import cosim  # noqa: E402
 from hsi.modal_bridge import Bridge, ModalBridge, crossing, moving_harmonic_load, still_walk  # noqa: E402
+from hsi.pedestrian import Pedestrian  # noqa: E402
 
 TARGET = os.environ.get("CARGO_TARGET_DIR", os.path.join(ROOT, "target"))
 FMUS = {v: os.path.join(TARGET, "fmu", f"walker3d-{v}.fmu") for v in ("fmi2", "fmi3")}
 F_STEP = 1.8  # the FMU's default step frequency, Hz
+WALKER_MASS, GRAVITY = 80.0, 9.81  # the FMU's defaults of m and g
 RESONANT = Bridge.beam(25.0, 500.0, f_vertical=F_STEP, f_lateral=F_STEP / 2, n_vertical=3, n_lateral=3)
 
 
@@ -199,21 +203,89 @@ def test_feedback_crossing_completes_and_exchanges_energy(resonant_runs):
     """With the deck's motion fed back, the resonant crossing completes; the
     interaction lowers the peak (measured 1.227 -> 0.857 m/s^2, -30 %, the walker
     keeping its pace of 1.800 steps/s: the walker damps the deck, docs/coupling.md).
-    The work of the loads on the modes is positive and the FMU's deck work negative,
-    equal to within the one deck input for two feet (the weighted point moves between
-    the feet, which the FMU sees as displacement jumps): measured 41.42 and -42.58 J
-    (2.8 %). Asserted: a lower peak, opposite signs, within 30 %; the modes' energy
-    balance (work = energy + dissipation, dissipation positive)."""
+    The loads do positive work on the modes (41.42 J) and the deck negative work on
+    the walker (the FMU's deck_work, -42.58 J): the walker feeds the bridge.
+
+    The 2.8 % between the two is the FMU's one set of deck inputs for both feet. The
+    master sets them to the deck's motion at the loaded point x_w, which moves from
+    the trailing to the leading foot along a deck the mode has sloped; the velocity
+    input is the deck's at a fixed point, so the change u'(x_w) dx_w reaches the FMU
+    as displacement jumps at the steps' starts, which it books as deck work (spring
+    energy, docs/fmu.md "Inputs"). deck_work splits into the work of the held
+    velocities, v_k . (integral of G over the step) = v_k . (m dV + m g h z) from the
+    walker's momentum (exact: test_deck_work_is_the_work_of_the_held_velocity), and
+    the jumps' rest. Measured: held velocities -41.459 J, 0.094 % off the bridge's
+    work (the velocity at x_w for both feet, the load trapezoidal over the step);
+    jumps -1.1165 J, against the master's first-order estimate sum G_k . jump_k =
+    -1.1630 J (4.0 % more: G holds the leg dampers' force, and a jump changes only the
+    springs' energy); of that estimate -1.1597 J come from x_w's moving, -0.0033 J
+    from the deck's acceleration over the step."""
     still, moving = resonant_runs[False], resonant_runs[True]
     assert moving["com_x"][-1] > RESONANT.span
     assert np.max(np.abs(moving["acc_z"])) < np.max(np.abs(still["acc_z"]))
     work, deck_work = moving["bridge_work"][-1], moving["deck_work"][-1]
     assert work > 0 > deck_work
-    assert abs(-deck_work / work - 1) < 0.30
+    assert abs(-deck_work / work - 1) < 0.056  # measured 0.0279 (the jumps)
+    m, g, h = WALKER_MASS, GRAVITY, 1e-3
+    impulse = m * np.diff(moving["com_v"], axis=0) + np.array([0.0, 0.0, m * g * h])
+    held = float(np.sum(impulse * moving["deck_v"][:-1]))
+    assert abs(-held / work - 1) < 2e-3  # measured 9.4e-4
+    d, v, force = moving["deck_d"], moving["deck_v"], moving["force"]
+    jump = d[1:-1] - (d[:-2] + v[:-2] * h)  # at the start of the steps from t_1 on
+    estimate = float(np.sum(force[1:-1] * jump))
+    assert abs((deck_work - held) / estimate - 1) < 0.08  # measured 0.040
     assert still["deck_work"][-1] == 0.0, "without feedback the walker sees a still deck"
     deck = ModalBridge(RESONANT, 1e-3)
     deck.q, deck.qd = moving["q"][-1], moving["qd"][-1]
     assert 0 < deck.energy() < work
+
+
+class HeldDeck:
+    """A deck (the cosim.run protocol) whose velocity is a sine, 5 mm at 1 Hz
+    laterally and 3 mm at 2 Hz vertically, at rest at t = 0, and whose displacement
+    is where the FMU's first-order hold left it: a moving deck without jumps."""
+
+    def __init__(self, dt):
+        self.dt, self.k, self.displacement = dt, 0, np.zeros(3)
+
+    def velocity(self, k):
+        t = k * self.dt
+        lateral = 0.005 * 2 * math.pi * math.sin(2 * math.pi * t)
+        vertical = 0.003 * 4 * math.pi * math.sin(4 * math.pi * t)
+        return np.array([0.0, lateral, vertical])
+
+    def motion(self, x):
+        return tuple(self.displacement), tuple(self.velocity(self.k))
+
+    def loads(self, walkers_loads):
+        return None
+
+    def advance(self, start, end):
+        self.displacement = self.displacement + self.velocity(self.k) * self.dt
+        self.k += 1
+
+
+@pytest.mark.parametrize("version", ["fmi2", "fmi3"])
+def test_deck_work_is_the_work_of_the_held_velocity(version):
+    """On a deck without displacement jumps, the FMU's deck_work is the work of the
+    velocity inputs it held: sum v_k . (m dV_k + m g h z), the integral of the ground
+    reaction force over each step from the walker's momentum (the master's route in
+    the crossing's energy check). 5 s in 1 ms steps. Measured: 7.5e-13 J of 3.1 J.
+    Asserted 1e-11 J."""
+    deck, rows = HeldDeck(1e-3), []
+    walker = Pedestrian(fmu(version), version)
+    try:
+        assert walker.get(["m", "g"]) == [WALKER_MASS, GRAVITY]
+        names = ["com_vx", "com_vy", "com_vz", "deck_work"]
+        cosim.run(deck, [walker], 5000, read=names, record=lambda now: rows.append(now.values[0]))
+    finally:
+        walker.close()
+    table = np.array(rows)
+    com_v, deck_work = table[:, :3], table[:, 3]
+    impulse = WALKER_MASS * np.diff(com_v, axis=0) + np.array([0.0, 0.0, WALKER_MASS * GRAVITY * deck.dt])
+    held = np.cumsum(np.sum(impulse * np.array([deck.velocity(k) for k in range(len(impulse))]), axis=1))
+    assert deck_work[-1] > 1.0  # the deck does work: 3.11 J
+    assert np.max(np.abs(deck_work[1:] - held)) < 1e-11
 
 
 def test_both_fmi_versions_couple_the_same():
