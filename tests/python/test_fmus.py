@@ -188,7 +188,9 @@ def test_results_do_not_depend_on_the_communication_step(version):
     common = fine[::10]
     assert len(common) == len(coarse)
     for name in ["Fz", "Fx_left"]:
-        assert np.max(np.abs(common[name] - coarse[name])) / WEIGHT < 1e-6
+        # measured 1.37e-10 BW (Fz) and 1.8e-11 BW (Fx_left) over the 2 s, both FMUs
+        # (tests/numerics.rs measures 5.3e-11 BW with the native walker's exact steps)
+        assert np.max(np.abs(common[name] - coarse[name])) / WEIGHT < 1.5e-9
 
 
 def test_log_categories_are_honoured(version):
