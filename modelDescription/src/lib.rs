@@ -201,6 +201,10 @@ pub fn markdown(table: &[Variable]) -> String {
             v.description
         );
     }
+    out.push_str("\nRules between parameters, checked when the walker is built:\n\n");
+    for c in walker3d::params::CONSTRAINTS {
+        out.push_str(&format!("- `{}`: {}.\n", c.rule, c.why));
+    }
     out
 }
 
