@@ -1,5 +1,5 @@
 """Lateral lock-in: the walker's effective lateral damping on a swaying deck, and the
-number of walkers that makes a lateral bridge mode unstable (GitHub issue 9, item 3).
+number of walkers that makes a lateral bridge mode unstable (the lock-in study of docs/coupling.md).
 
 1. Prescribed motion. One walker FMU walks (along structure x) on a deck that sways
    laterally, deck_dy = A sin(wt), deck_vy = A w cos(wt), set every communication step.
@@ -30,7 +30,7 @@ number of walkers that makes a lateral bridge mode unstable (GitHub issue 9, ite
    N = c / (-c_p); with walkers spread evenly over a sine mode shape it is twice that,
    Dallard et al.'s N = 8 pi zeta f M / k (k = -c_p).
 
-Defaults: the north span of the London Millennium Bridge as issue 9 gives it (1.03 Hz,
+Defaults: the north span of the London Millennium Bridge as commonly quoted (1.03 Hz,
 modal mass 113 t, modal damping 11 kNs/m). Literature: Dallard, P. et al. (2001), "The
 London Millennium Footbridge", The Structural Engineer 79(22): 17-33, and "London
 Millennium Bridge: pedestrian-induced lateral vibration", J. Bridge Eng. 6(6): 412-417
@@ -61,13 +61,13 @@ from hsi.pedestrian import Pedestrian, PedestrianError, fmu_path  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 ARUP_K = 300.0  # Ns/m per pedestrian, Dallard et al. (2001)
-MACDONALD_SIGN_CHANGE = "about 1.1-1.2 Hz at normal pacing"  # Macdonald (2009), as issue 9 quotes it
+MACDONALD_SIGN_CHANGE = "about 1.1-1.2 Hz at normal pacing"  # Macdonald (2009), as commonly quoted
 
 
 @dataclass
 class Mode:
     """A lateral bridge mode: natural frequency (Hz), modal mass (kg), modal damping
-    coefficient (Ns/m). Defaults: the Millennium Bridge's north span (issue 9)."""
+    coefficient (Ns/m). Defaults: the Millennium Bridge's north span."""
 
     frequency: float = 1.03
     mass: float = 113e3
@@ -658,7 +658,7 @@ def print_summary(args, mode, f_step, points, runs, c_mode, n_crit, seconds):
     print(f"Dallard's N = 8 pi zeta f M / k: {dallard_critical_number(mode, ARUP_K):.1f} with Arup's k = 300 Ns/m, "
           + (f"{dallard_critical_number(mode, -c_on):.1f} with k = -c_p" if np.isfinite(c_on) and c_on < 0
              else "none with this walker's c_p (not negative)"))  # fmt: skip
-    print(f"Macdonald (2009), as issue 9 quotes it: negative damping below {MACDONALD_SIGN_CHANGE}, positive above")
+    print(f"Macdonald (2009), as commonly quoted: negative damping below {MACDONALD_SIGN_CHANGE}, positive above")
     print(f"wrote {args.out}: damping.csv, runs.csv, coupled.csv, coupled_runs.csv, lockin.png")
 
 

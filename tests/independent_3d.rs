@@ -78,8 +78,8 @@
 //! steps on, CoM and feet shifted by the deck's displacement and the deck's velocity
 //! added to its own; touchdown at the height l0 cos α above the deck's foot-centre
 //! level, Hof's extrapolated CoM from the lateral velocity relative to the deck; the
-//! apex where v_z crosses the vertical velocity of a frame that follows the deck's
-//! with a 1 s first-order lag (docs §12, item 4), updated at each step's start; an
+//! apex where v_z crosses the deck's vertical velocity (the paper's walker's apex; a
+//! paced walker's frame lags the deck's, docs §12, item 4); an
 //! armed event already past zero at a step's start fires there (docs §4; none did in
 //! this walk); contact points reported in the deck's material frame. The crate's
 //! contact changes are taken with `advance_to_contact_change`, the rest of a step
@@ -87,9 +87,8 @@
 //! to Fx 3.0e-11, Fy 6.6e-12, Fz 1.1e-10 BW, px 2.2e-12, py 1.1e-12 m, CoM 1.3e-11 m,
 //! CoM velocity 5.2e-11 m/s, event times 9.2e-12 s (`MOVING_DECK_LIMITS`, about ten
 //! times that), as close as on the still deck; the deck moves the forces by up to 0.82
-//! BW against the still walk. Leaving out either the jumps' move of the loaded feet or
-//! the apex frame in the independent model breaks the agreement (2e-6 s and 9e-3 s in
-//! the event times).
+//! BW against the still walk. Leaving out the jumps' move of the loaded feet in the
+//! independent model breaks the agreement (2e-6 s in the event times).
 //!
 //! # Measured agreement
 //!
@@ -472,7 +471,8 @@ impl Model {
                 None => y[2] - w.ground.height(t) - self.l0 * self.alpha.cos() - self.r,
             },
             Event::Liftoff(leg) => self.leg_at(w, leg, t, y).force,
-            Event::Apex(_) => y[5] - w.ground.frame_vz,
+            // The paper's walker's apex: v_z relative to the deck's (docs §12, item 4).
+            Event::Apex(_) => y[5] - w.ground.vel[2],
         }
     }
 

@@ -1,5 +1,5 @@
 //! How far a parameter set's forces are from a measured trial's: the fitness that the
-//! calibration minimises (issue 8; the source paper fits the vertical force with a
+//! calibration minimises (the source paper fits the vertical force with a
 //! genetic algorithm).
 //!
 //! The model walks its periodic gait (the balance feedback is silent on it, so it is

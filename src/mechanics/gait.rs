@@ -227,11 +227,17 @@ pub fn event_values(
             GaitEvent::Touchdown(_) => {
                 let above = y[ix::R + 2] - (deck.height(t) + k.r_foot);
                 match landing {
-                    Landing::Height(h) => above - h,
+                    // The paper's walker's arithmetic, kept to the bit.
+                    Landing::Height(h) => y[ix::R + 2] - h - (deck.height(t) + k.r_foot),
                     Landing::Paced { at, height } => (at - t).max(above - height),
                 }
             }
-            GaitEvent::Apex(_) => y[ix::V + 2] - deck.frame_vz,
+            // A paced walker's apex in its own frame (docs/model.md §12); the paper's
+            // walker's relative to the deck, as the paper has it.
+            GaitEvent::Apex(_) => match landing {
+                Landing::Paced { .. } => y[ix::V + 2] - deck.frame_vz,
+                Landing::Height(_) => y[ix::V + 2] - deck.velocity.z,
+            },
             // Not a crossing: found by counting events (integrate::events::Burst).
             GaitEvent::Fall(Fall::LostFooting) => 1.0,
         };

@@ -1,4 +1,4 @@
-"""The lateral lock-in study (examples/lateral_lockin.py, issue 9 item 3): the walker's
+"""The lateral lock-in study (examples/lateral_lockin.py): the walker's
 effective lateral damping identified on a prescribed sway, and a lateral mode carrying
 N walkers that sways away above the critical number and dies out below it.
 

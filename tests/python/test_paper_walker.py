@@ -1,5 +1,5 @@
 """`feedback = false` is the source paper's walker, unchanged by the pace and the
-stance reflex of issue 9: today's FMUs (FMI 2.0 and 3.0) walk a moving deck as the
+stance reflex that came after it: today's FMUs (FMI 2.0 and 3.0) walk a moving deck as the
 FMU of revision 98f14a7, the last before them, did. The reference is that FMU's
 walk (tests/python/reference/paper_walker_moving_deck.csv.gz, written by
 reference/make_paper_walker_reference.py, whose `walk` drives both): 10 s on a deck

@@ -1,4 +1,4 @@
-//! Identifies a trial's parameters (issue 8): the source paper's genetic algorithm
+//! Identifies a trial's parameters: the source paper's genetic algorithm
 //! (population 100, mutation rate 0.01, 50 generations, seeded) minimising the RMSE of
 //! the vertical force in body weights ([`Search::default`], the paper's), or a
 //! three-axis RMSE with weights (the command line's default, chosen from the data:

@@ -26,7 +26,7 @@ use crate::mechanics::gait::{
     armed_events, event_value, event_values, Control, Fall, GaitEvent, Landing, Phase, MAX_EVENTS,
 };
 use events::{fire, Burst};
-use stepper::{Stepper, System};
+use stepper::{Stepper, System, H_MAX_PACED, H_MAX_UNPACED};
 use tableau::{dop853, dopri5, Tableau};
 
 /// Everything that determines the walker's future: plain data, `Copy`.
@@ -229,7 +229,12 @@ fn segment<const S: usize>(
 ) -> Result<Option<Reached>, IntegrationError> {
     let events = walk.events;
     let n = events.len();
-    let mut stepper = Stepper::<_, S>::new(walk, tab, settings, core.t, core.y);
+    let h_max = if core.phase.paced {
+        H_MAX_PACED
+    } else {
+        H_MAX_UNPACED
+    };
+    let mut stepper = Stepper::<_, S>::new(walk, tab, settings, core.t, core.y, h_max);
     let mut g_prev = stepper.g0;
     // An armed event already past its threshold (the inputs jumped) fires now.
     if let Some(i) = events::overdue(events, &g_prev, k) {

@@ -6,9 +6,12 @@ use super::Settings;
 use crate::mechanics::dynamics::{StateVec, DYNAMIC, N};
 use crate::mechanics::gait::MAX_EVENTS;
 
-/// Largest step the integrator may take, s (well below a stance phase: longer steps
-/// locate an apex, where v_z is flat, to no better than 1e-8 s on the reflex walker).
-const H_MAX: f64 = 0.02;
+/// Largest step the integrator may take for a walker that keeps a pace, s (well below
+/// a stance phase: longer steps locate an apex, where v_z is flat, to no better than
+/// 1e-8 s on the reflex walker).
+pub(super) const H_MAX_PACED: f64 = 0.02;
+/// Largest step for the paper's walker, s: the paper's walker as it always was.
+pub(super) const H_MAX_UNPACED: f64 = 0.05;
 
 /// x += h Σ_j w_j k_j over the stages with a non-zero weight (on the first M states).
 #[inline(always)]
@@ -43,6 +46,8 @@ pub(super) struct Stepper<'a, F: System, const S: usize> {
     /// step (computed with the derivatives there, from the same leg kinematics).
     pub(super) g0: [f64; MAX_EVENTS],
     pub(super) g1: [f64; MAX_EVENTS],
+    /// The largest step, s.
+    h_max: f64,
 }
 
 /// A right-hand side for [`Stepper`], with the event functions evaluated alongside
@@ -59,11 +64,12 @@ pub(super) trait System {
 // it, the calls cost a few per cent.
 impl<'a, F: System, const S: usize> Stepper<'a, F, S> {
     #[inline]
-    pub(super) fn new(f: F, tab: &'a Tableau, settings: &Settings, t: f64, y: StateVec) -> Self {
+    pub(super) fn new(f: F, tab: &'a Tableau, settings: &Settings, t: f64, y: StateVec, h_max: f64) -> Self {
         let mut f0 = [0.0; N];
         let mut g0 = [0.0; MAX_EVENTS];
         f.derivative_and_events(t, &y, &mut f0, &mut g0);
         Self {
+            h_max,
             g0,
             g1: g0,
             f,
@@ -122,7 +128,7 @@ impl<'a, F: System, const S: usize> Stepper<'a, F, S> {
         } else {
             (err.powf(tab.exponent) / 0.9).clamp(1.0 / tab.max_growth, tab.max_shrink)
         };
-        let h_next = (h / fac).min(H_MAX);
+        let h_next = (h / fac).min(self.h_max);
         if err > 1.0 || !err.is_finite() {
             let h_next = if err.is_finite() {
                 h / fac.max(1.0)
@@ -311,7 +317,7 @@ mod tests {
             };
             let mut y0 = [0.0; N];
             y0[0] = 1.0;
-            let mut stepper = Stepper::<_, 16>::new(Oscillator, tab, &settings, 0.0, y0);
+            let mut stepper = Stepper::<_, 16>::new(Oscillator, tab, &settings, 0.0, y0, H_MAX_PACED);
             let (mut h, mut end_error, mut dense_error) = (1e-3, 0.0f64, 0.0f64);
             while stepper.t < 5.0 {
                 let t0 = stepper.t;

@@ -1,5 +1,5 @@
 //! `walker3d population`: the fitted trials of a `fits.json` as a population of
-//! pedestrians for crowd models (issue 8). It reports the spread of the parameters the
+//! pedestrians for crowd models. It reports the spread of the parameters the
 //! data identify, their dependence on step frequency and body mass, and a preset
 //! "typical pedestrian" at a given step frequency and mass, written as FMU start values
 //! (an SSP `.ssv`).

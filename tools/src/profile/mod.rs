@@ -1,4 +1,4 @@
-//! Identifiability profiles of the calibration (issue 8): the profile likelihood of
+//! Identifiability profiles of the calibration: the profile likelihood of
 //! Raue et al. (2009), "Structural and practical identifiability analysis of partially
 //! observed dynamical models by exploiting the profile likelihood", Bioinformatics 25:
 //! 1923–1929, with the fit's fitness in place of the likelihood.

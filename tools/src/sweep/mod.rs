@@ -1,4 +1,4 @@
-//! `walker3d sweep` (issue 8): the source paper's parametric studies. One or two model
+//! `walker3d sweep`: the source paper's parametric studies. One or two model
 //! parameters, by their FMU names, take evenly spaced values; the others keep their
 //! defaults or the values `--set` gives. At each point the model's periodic gait is
 //! solved and its left foot's stance taken from touchdown to liftoff
