@@ -42,6 +42,8 @@ struct Walk {
     /// Mean total vertical force over the last `tail` seconds, in body weights.
     tail_fz: f64,
     peak_fz: f64,
+    /// The largest total vertical force while it stands, BW.
+    peak_standing: f64,
 }
 
 fn walk(
@@ -56,7 +58,7 @@ fn walk(
     let n = (seconds / DT).round() as usize;
     // The walk starts on its right leg: its first touchdown is the left's.
     let (mut touchdowns, mut last) = (Vec::new(), [false, true]);
-    let (mut tail_sum, mut tail_n, mut peak_fz) = (0.0, 0, 0.0f64);
+    let (mut tail_sum, mut tail_n, mut peak_fz, mut peak_standing) = (0.0, 0, 0.0f64, 0.0f64);
     for i in 0..n {
         let t = i as f64 * DT;
         walker.step(DT, &deck(axis, accel, hz, t))?;
@@ -67,6 +69,9 @@ fn walk(
         }
         last = now;
         peak_fz = peak_fz.max(o.grf_bw.z);
+        if o.standing {
+            peak_standing = peak_standing.max(o.grf_bw.z);
+        }
         if o.time > seconds - tail {
             tail_sum += o.grf_bw.z;
             tail_n += 1;
@@ -77,6 +82,7 @@ fn walk(
         stopped: walker.stopped().map(|s| (s.time, s.reason)),
         tail_fz: tail_sum / tail_n.max(1) as f64,
         peak_fz,
+        peak_standing,
     })
 }
 
@@ -197,24 +203,29 @@ fn other_walkers_keep_their_pace_on_the_same_decks() {
 }
 
 /// The stop on a deck at 6 m/s² and 2.5 Hz: when it stops (s), measured.
-const STOP_TIME: f64 = 2.407;
-/// The largest total vertical force of that walk (BW), measured: 7.454, as the
-/// standing body catches the falling walker just after its stop (6.279 before its
-/// static deflection was taken with the right sign). It depends on the standing body
-/// (src/balance/standing.rs): a change there moves it, and this figure with it.
-const PEAK_AFTER_STOP_BW: f64 = 7.454;
+const STOP_TIME: f64 = 2.408;
+/// The largest total vertical force while it stands (BW), measured: 2.370 (and 3.0
+/// while it still walked, stumbling).
+/// The standing body on that deck is a 5 Hz, 0.4 mass on a base shaken at 2.5 Hz,
+/// whose steady force amplitude is m a |T| with the transmissibility
+/// |T| = sqrt((1 + (2ζr)²) / ((1 − r²)² + (2ζr)²)) = 1.267 at r = 0.5: a peak of
+/// 1 + 6 × 1.267 / 9.81 = 1.775 BW. The stop's catch adds to it; before the smooth
+/// stop (`Standing::halt`, the rise from the stop's vertical velocity) the peak was
+/// 7.45 BW. It depends on the standing body (src/balance/standing.rs).
+const PEAK_STANDING_BW: f64 = 2.370;
 
 #[test]
 fn beyond_what_it_can_walk_on_it_stops_and_stands_with_its_weight_on_its_feet() {
-    // 0.6 g vertically at 2.5 Hz: measured stop at 2.407 s (its CoM too low to walk
+    // 0.6 g vertically at 2.5 Hz: measured stop at 2.408 s (its CoM too low to walk
     // on), then a mean vertical force over the last 4 s (ten deck cycles) of 1 BW to
     // 2.8e-14 (the deck's motion averages out over whole cycles of the standing body's
-    // steady response), peak 6.279 BW at the catch.
+    // steady response).
     let w = walk(Params::default(), 2, 6.0, 2.5, 20.0, 4.0).unwrap();
     let (t, reason) = w.stopped.expect("it stops");
     eprintln!(
-        "stopped at {t:.3} s ({reason:?}); peak {:.3} BW; mean standing force {:.3e} BW off 1",
+        "stopped at {t:.3} s ({reason:?}); peak {:.3} BW, standing {:.3} BW; mean standing force {:.3e} BW off 1",
         w.peak_fz,
+        w.peak_standing,
         w.tail_fz - 1.0
     );
     // Within a quarter of a deck cycle of the measured instant.
@@ -228,11 +239,17 @@ fn beyond_what_it_can_walk_on_it_stops_and_stands_with_its_weight_on_its_feet() 
         "mean standing force {} BW",
         w.tail_fz
     );
+    let steady = 1.0 + 6.0 * 1.267 / 9.81;
     assert!(
-        (w.peak_fz / PEAK_AFTER_STOP_BW - 1.0).abs() < 0.05,
-        "peak {:.3} BW, not within 5 % of the {PEAK_AFTER_STOP_BW} BW measured (update the figure \
-         if the standing body changed)",
-        w.peak_fz
+        w.peak_standing >= steady - 0.01,
+        "peak standing {:.3} BW below the steady response's {steady:.3}",
+        w.peak_standing
+    );
+    assert!(
+        (w.peak_standing / PEAK_STANDING_BW - 1.0).abs() < 0.05,
+        "peak standing {:.3} BW, not within 5 % of the {PEAK_STANDING_BW} BW measured (update the \
+         figure if the standing body changed)",
+        w.peak_standing
     );
 }
 

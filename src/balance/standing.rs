@@ -1,13 +1,13 @@
-//! A pedestrian who cannot walk on stops and stands (docs/model.md §12): its body a
-//! mass on the deck through its two feet, vertically a standing person's resonance
-//! (about 5 Hz with a damping ratio near 0.4: the apparent mass of standing people,
-//! Matsumoto & Griffin 2003), horizontally held over the midpoint of its feet by a
-//! critically damped 1 Hz spring and damper, which brings a walker moving at its
-//! walking speed to rest in about a second: from v its braking force starts at
-//! 2 ω m v (1.5 body weights from 1.19 m/s), and on the violent deck of
-//! `tests/moving_deck.rs` the vertical force after the stop peaks at 6.3 body weights
-//! (docs/model.md §12 on what that means for a structure). Each foot carries half the
-//! force. Its constants are [`crate::balance::tuning::Standing`].
+//! A pedestrian who cannot walk on stops and stands (docs/model.md §12). Its last step
+//! puts its feet, a step width apart, where it will come to rest; it brakes along a
+//! smooth deceleration over `halt` (at most 1.5 v / halt: 0.18 body weights from
+//! 1.19 m/s) and rises from the stop's height and vertical velocity to its standing
+//! height over `rise`, the reference's accelerations its own effort. It is held on
+//! that reference as a mass on the deck through its two feet: vertically a standing
+//! person's resonance (about 5 Hz with a damping ratio near 0.4: the apparent mass of
+//! standing people, Matsumoto & Griffin 2003), horizontally a critically damped 1 Hz
+//! spring and damper. Each foot carries half the force. Its constants are
+//! [`crate::balance::tuning::Standing`].
 
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
@@ -67,13 +67,15 @@ impl std::fmt::Display for StopReason {
     }
 }
 
-/// When and why the walker stopped walking, and how high its CoM was above its foot
-/// centres then (it stands up from there, [`Standing::rise`]).
+/// When and why the walker stopped walking, how high its CoM was above its foot
+/// centres then (it stands up from there, [`Standing::rise`]) and how fast it moved
+/// relative to the deck (it brakes from there, [`Standing::halt`]; walker frame, m/s).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Stop {
     pub time: f64,
     pub reason: StopReason,
     pub height: f64,
+    pub velocity: [f64; 3],
 }
 
 impl std::fmt::Display for Stop {
@@ -84,6 +86,13 @@ impl std::fmt::Display for Stop {
             self.time, self.reason
         )
     }
+}
+
+/// Where the standing body is to be, relative to the deck ([`Body::reference`]).
+struct Reference {
+    offset: Vector3<f64>,
+    rate: Vector3<f64>,
+    acceleration: Vector3<f64>,
 }
 
 /// The standing body's constants.
@@ -97,10 +106,13 @@ pub struct Body {
     c_v: f64,
     /// Height of the CoM above the foot centres when standing, m.
     pub height: f64,
-    /// How it stands up: from the CoM's height at the stop, at its time, over `rise`.
+    /// How it stands up and comes to rest: from the CoM's height and velocity at the
+    /// stop, at its time, over `rise` (vertically) and `halt` (horizontally).
     rise_from: f64,
     rise_at: f64,
     rise: f64,
+    halt: f64,
+    velocity: Vector3<f64>,
     /// The longest integration step, s.
     max_step: f64,
 }
@@ -122,6 +134,8 @@ impl Body {
             rise_from: k.l0,
             rise_at: f64::MIN,
             rise: standing.rise,
+            halt: standing.halt,
+            velocity: Vector3::zeros(),
             max_step: standing.max_step / standing.vertical_hz,
         }
     }
@@ -131,51 +145,92 @@ impl Body {
         Self {
             rise_from: stop.height,
             rise_at: stop.time,
+            velocity: Vector3::from(stop.velocity),
             ..self
         }
     }
 
-    /// The height it stands at, at `t`: from the stop's to its own along a smooth
-    /// step (zero rate at both ends) over its rise time.
-    fn height_at(&self, t: f64) -> f64 {
-        let s = ((t - self.rise_at) / self.rise).clamp(0.0, 1.0);
-        self.rise_from + (self.height - self.rise_from) * s * s * (3.0 - 2.0 * s)
+    /// Where the body is to be at `t`, relative to the deck: its CoM's offset from the
+    /// feet's midpoint horizontally and its height above the foot centres, with their
+    /// rates and accelerations ([`Reference`]).
+    ///
+    /// Horizontally it brakes from its velocity v at the stop along
+    /// o(s) = v T (s − s³ + s⁴/2 − 1/2), s = (t − t_stop) / T, T = `halt`: its velocity
+    /// v (1 − 3s² + 2s³) falls smoothly to rest over the feet's midpoint, its
+    /// deceleration zero at both ends and at most 1.5 |v| / T. Vertically it rises from
+    /// the stop's height h0 and vertical velocity w to its standing height h1 along
+    /// the cubic Hermite h0 + (h1 − h0)(3s² − 2s³) + w T (s − 2s² + s³), s over `rise`.
+    fn reference(&self, t: f64) -> Reference {
+        let mut r = Reference {
+            offset: Vector3::new(0.0, 0.0, self.height),
+            rate: Vector3::zeros(),
+            acceleration: Vector3::zeros(),
+        };
+        let s = (t - self.rise_at) / self.halt;
+        if (0.0..1.0).contains(&s) {
+            let v = Vector3::new(self.velocity.x, self.velocity.y, 0.0);
+            let q = s - s * s * s + 0.5 * s * s * s * s - 0.5;
+            r.offset += v * (self.halt * q);
+            r.rate = v * (1.0 - 3.0 * s * s + 2.0 * s * s * s);
+            r.acceleration = v * ((6.0 * s * s - 6.0 * s) / self.halt);
+        }
+        let s = (t - self.rise_at) / self.rise;
+        if (0.0..1.0).contains(&s) {
+            let (rise, w, tr) = (self.height - self.rise_from, self.velocity.z, self.rise);
+            r.offset.z = self.rise_from + rise * s * s * (3.0 - 2.0 * s) + w * tr * s * (1.0 - s) * (1.0 - s);
+            r.rate.z = rise * 6.0 * s * (1.0 - s) / tr + w * (1.0 - 4.0 * s + 3.0 * s * s);
+            r.acceleration.z = rise * (6.0 - 12.0 * s) / (tr * tr) + w * (6.0 * s - 4.0) / tr;
+        }
+        r
     }
 
-    /// The CoM's offset from where its spring is at rest: over the feet's midpoint,
-    /// `height` above the foot centres (the deck plus the foot radius) plus the static
-    /// deflection m g / k_v, so that the body's weight holds it at `height`.
-    fn offset(&self, k: &Constants, t: f64, y: &StateVec, deck: &Deck) -> Vector3<f64> {
+    /// The CoM's offset from where its springs are at rest: from its reference
+    /// (horizontally over the feet's midpoint at rest, vertically `height` above the
+    /// foot centres, the deck plus the foot radius), less the static deflection
+    /// m g / k_v, so that the body's weight holds it at its reference.
+    fn offset(
+        &self,
+        k: &Constants,
+        t: f64,
+        y: &StateVec,
+        deck: &Deck,
+        reference: &Reference,
+    ) -> Vector3<f64> {
         let mid = 0.5 * (foot(y, Leg::Left) + foot(y, Leg::Right));
         let r = com(y);
+        let o = &reference.offset;
         Vector3::new(
-            r.x - mid.x,
-            r.y - mid.y,
-            r.z - (deck.height(t) + k.r_foot + self.height_at(t)) - self.m * self.g / self.k_v,
+            r.x - mid.x - o.x,
+            r.y - mid.y - o.y,
+            r.z - (deck.height(t) + k.r_foot + o.z) - self.m * self.g / self.k_v,
         )
     }
 
     /// Total force of the deck on the body, N.
+    /// The reference's acceleration is the body's own effort (feedforward): on a still
+    /// deck a body on its reference stays on it, and its force is m (g e_z + ö).
     pub fn force(&self, k: &Constants, t: f64, y: &StateVec, deck: &Deck) -> Vector3<f64> {
-        let e = self.offset(k, t, y, deck);
-        let w = com_velocity(y) - deck.velocity;
+        let reference = self.reference(t);
+        let e = self.offset(k, t, y, deck, &reference);
+        let w = com_velocity(y) - deck.velocity - reference.rate;
+        let a = reference.acceleration * self.m;
         Vector3::new(
-            -self.k_h * e.x - self.c_h * w.x,
-            -self.k_h * e.y - self.c_h * w.y,
-            -self.k_v * e.z - self.c_v * w.z,
+            a.x - self.k_h * e.x - self.c_h * w.x,
+            a.y - self.k_h * e.y - self.c_h * w.y,
+            a.z - self.k_v * e.z - self.c_v * w.z,
         )
     }
 
     /// Its spring energy, J.
     pub fn spring_energy(&self, k: &Constants, t: f64, y: &StateVec, deck: &Deck) -> f64 {
-        let e = self.offset(k, t, y, deck);
+        let e = self.offset(k, t, y, deck, &self.reference(t));
         0.5 * (self.k_h * (e.x * e.x + e.y * e.y) + self.k_v * e.z * e.z)
     }
 
     /// ẏ of the standing body: the feet move with the deck.
     fn rhs(&self, k: &Constants, t: f64, y: &StateVec, deck: &Deck) -> StateVec {
         let f = self.force(k, t, y, deck);
-        let w = com_velocity(y) - deck.velocity;
+        let w = com_velocity(y) - deck.velocity - self.reference(t).rate;
         let mut dy = [0.0; crate::mechanics::dynamics::N];
         dy[ix::R..ix::R + 3].copy_from_slice(&y[ix::V..ix::V + 3]);
         dy[ix::V] = f.x / self.m;
@@ -284,5 +339,60 @@ mod tests {
         }
         // Measured: 1e-13 m.
         assert!(worst < 1e-11, "horizontal response off by {worst:.2e} m");
+    }
+
+    #[test]
+    fn a_stop_brakes_smoothly_to_rest_over_its_feet_with_the_reference_s_forces() {
+        // A walker that stopped 0.2 m low, moving at 1.19 m/s forward and 0.5 m/s
+        // down, its feet where it comes to rest (v halt / 2 ahead, as `Walker` puts
+        // them): on a still deck it follows its reference exactly, so its force is
+        // m (g + ö) and the braking's peak is 1.5 m v / halt.
+        let standing = Standing::default();
+        let (v, w, drop) = (1.19, -0.5, 0.2);
+        let (k, body, mut y) = displaced(
+            Vector3::new(-0.5 * v * standing.halt, 0.0, -drop),
+            Vector3::new(v, 0.0, w),
+        );
+        let stop = Stop {
+            time: 0.0,
+            reason: StopReason::Stumbled,
+            height: body.height - drop,
+            velocity: [v, 0.0, w],
+        };
+        let body = body.after(&stop);
+        let weight = k.m * k.g;
+        let (mut braking, mut vertical) = (0.0f64, 0.0f64);
+        for i in 0..3000 {
+            let t = i as f64 * 1e-3;
+            let f = body.force(&k, t, &y, &Deck::STILL);
+            braking = braking.max(-f.x / weight);
+            vertical = vertical.max(f.z / weight);
+            body.advance(&k, &mut y, t, t + 1e-3, &Deck::STILL);
+        }
+        let (expected_braking, expected_vertical) = (
+            1.5 * v / standing.halt / k.g,
+            1.0 + (6.0 * drop / standing.rise.powi(2) - 4.0 * w / standing.rise) / k.g,
+        );
+        println!(
+            "braking {braking:.4} BW, off by {:.1e}; vertical peak {vertical:.4} BW, off by {:.1e}",
+            braking - expected_braking,
+            vertical - expected_vertical
+        );
+        // Measured: both to 1e-9 BW of the reference's.
+        assert!((braking - expected_braking).abs() < 1e-6, "braking {braking} BW");
+        assert!(
+            (vertical - expected_vertical).abs() < 1e-6,
+            "vertical peak {vertical} BW"
+        );
+        // At rest over its feet, at its standing height, holding its weight.
+        let f = body.force(&k, 3.0, &y, &Deck::STILL);
+        assert!(
+            y[ix::R].abs() < 1e-9 && y[ix::V].abs() < 1e-9,
+            "x {} m, v {} m/s",
+            y[ix::R],
+            y[ix::V]
+        );
+        assert!((y[ix::R + 2] - (k.r_foot + body.height)).abs() < 1e-9);
+        assert!((f.z / weight - 1.0).abs() < 1e-9, "{} BW", f.z / weight);
     }
 }

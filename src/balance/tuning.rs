@@ -117,14 +117,19 @@ pub struct Standing {
     /// Its vertical damping ratio, 1; 0.4 (the same source: 0.3–0.5).
     pub vertical_damping: f64,
     /// Horizontal natural frequency with which the standing body is held over the
-    /// midpoint of its feet, Hz; 1 (critically damped). It brings a walker at walking
-    /// speed to rest in about a second; its braking force starts at 2 ω m v (1.5 body
-    /// weights from 1.19 m/s), more than people put into the ground when they stop
-    /// (docs/model.md §12).
+    /// midpoint of its feet, Hz; 1 (critically damped). It holds the body on its
+    /// reference (`halt`): the braking itself is the reference's, not this spring's.
     pub horizontal_hz: f64,
     /// How long the walker takes to stand up from where its CoM was at the stop to
     /// its standing height, s; 1.
     pub rise: f64,
+    /// How long the walker takes to come to rest horizontally from its velocity at the
+    /// stop, s; 1. It brakes along a smooth deceleration that peaks at 1.5 v / `halt`
+    /// (0.18 body weights from 1.19 m/s), and comes to rest v `halt` / 2 on, where its
+    /// last step put its feet: people stop from walking speed within one or two
+    /// steps, with fore-aft forces of the order of walking's braking peaks, a few
+    /// tenths of their weight (Jaeger & Vanitchatchavan 1992, *J. Biomech.* 25).
+    pub halt: f64,
     /// The longest integration step of the standing body, as a fraction of its
     /// vertical period, 1; 1/50 (classical Runge–Kutta; `standing`'s tests check its
     /// free response against the closed form).
@@ -138,6 +143,7 @@ impl Default for Standing {
             vertical_damping: 0.4,
             horizontal_hz: 1.0,
             rise: 1.0,
+            halt: 1.0,
             max_step: 0.02,
         }
     }

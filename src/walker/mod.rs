@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 use crate::balance::pace::Pace;
 use crate::balance::standing::{Body, Stop, StopReason};
 use crate::mechanics::deck::{Deck, DeckInput};
-use crate::mechanics::dynamics::{self, com, foot, ix, Constants, Leg, StateVec};
+use crate::mechanics::dynamics::{self, com, com_velocity, foot, ix, Constants, Leg, StateVec};
 use crate::mechanics::gait::{Control, GaitEvent, Phase};
 use crate::mechanics::integrate::{self, Core, Flow, Observer, Reached, Settings};
 use crate::mechanics::orbit::Apex;
@@ -449,31 +449,19 @@ impl Walker {
     /// Stops walking now: both feet on the deck (a foot in the air is set down beside
     /// the other, a step width apart), the body standing on them from here on.
     fn stop(&mut self, reason: StopReason) {
+        let deck_velocity = self.walker_deck(&self.state.deck, self.state.held_since).velocity;
+        let halt = self.gait.tuning.standing.halt;
         let s = &mut self.state;
         let y = &mut s.core.y;
-        let contact = s.core.phase.support.contact;
         let width = self.gait.step_width;
-        let beside = |from: Leg| {
-            let c = foot(y, from);
-            // The left foot is on the +y side.
-            Vector2::new(c.x, c.y - from.mirror_sign() * width)
-        };
-        match contact {
-            [true, false] => {
-                let c = beside(Leg::Left);
-                dynamics::set_foot(y, Leg::Right, c);
-            }
-            [false, true] => {
-                let c = beside(Leg::Right);
-                dynamics::set_foot(y, Leg::Left, c);
-            }
-            [false, false] => {
-                let r = com(y);
-                dynamics::set_foot(y, Leg::Left, Vector2::new(r.x, r.y + 0.5 * width));
-                dynamics::set_foot(y, Leg::Right, Vector2::new(r.x, r.y - 0.5 * width));
-            }
-            [true, true] => {}
-        }
+        // Its last step: the feet land a step width apart where the CoM, braking
+        // smoothly from its velocity relative to the deck, comes to rest (the distance
+        // v halt / 2, `Body`).
+        let velocity = com_velocity(y) - deck_velocity;
+        let rest = com(y).xy() + velocity.xy() * (0.5 * halt);
+        // The left foot is on the +y side.
+        dynamics::set_foot(y, Leg::Left, Vector2::new(rest.x, rest.y + 0.5 * width));
+        dynamics::set_foot(y, Leg::Right, Vector2::new(rest.x, rest.y - 0.5 * width));
         let phase = &mut s.core.phase;
         phase.support.contact = [true, true];
         phase.support.end_push(Leg::Left);
@@ -485,6 +473,7 @@ impl Walker {
             time: s.time,
             reason,
             height,
+            velocity: velocity.into(),
         };
         s.stopped = Some(stop);
     }
