@@ -5,6 +5,7 @@
 //! options, the CSV columns and `docs/variables.md` all come from it, so a variable
 //! added here appears everywhere, and nothing matches names by string elsewhere.
 
+use crate::balance::standing::STOP_CODES;
 use crate::mechanics::deck::{DeckInput, INPUTS};
 use crate::params::{Declared, ParamError, Params, Placement, Range, MODEL, PLACEMENT};
 use crate::walker::outputs::Outputs;
@@ -76,6 +77,8 @@ pub struct Variable {
     /// The values a parameter or an input may take (checked when it is set).
     pub range: Option<Range>,
     pub access: Access,
+    /// What each value of an integer variable means (empty: no codes).
+    pub codes: &'static [(i64, &'static str)],
 }
 
 impl std::fmt::Debug for Variable {
@@ -92,11 +95,27 @@ impl std::fmt::Debug for Variable {
             .field("description", &self.description)
             .field("range", &self.range)
             .field("start", &self.start())
+            .field("codes", &self.codes)
             .finish()
     }
 }
 
 impl Variable {
+    /// The variable with the meanings of its values.
+    pub const fn with_codes(self, codes: &'static [(i64, &'static str)]) -> Self {
+        Self { codes, ..self }
+    }
+
+    /// Its description with its codes, as the model description and the docs show it.
+    pub fn described(&self) -> String {
+        let codes: Vec<String> = self.codes.iter().map(|(c, what)| format!("{c} {what}")).collect();
+        if codes.is_empty() {
+            self.description.to_owned()
+        } else {
+            format!("{}: {}", self.description, codes.join("; "))
+        }
+    }
+
     pub const fn kind(&self) -> Kind {
         match self.access {
             Access::Switch(_) | Access::Boolean(_) => Kind::Boolean,
@@ -228,6 +247,7 @@ const fn var(
         description,
         range,
         access,
+        codes: &[],
     }
 }
 
@@ -283,239 +303,319 @@ const fn output(
     var(name, vr, unit, None, Access::Real(read), description)
 }
 
+/// Each variable by name, for the code that reads one (a misspelt name does not
+/// compile). The table below lists them all, in order.
+pub const TIME: Variable = var("time", 0, "s", None, Access::Time, "Simulation time");
+
+// The walker's parameters (docs/model.md).
+pub const M: Variable = model(1, MODEL[0]);
+pub const K: Variable = model(2, MODEL[1]);
+pub const ZETA: Variable = model(3, MODEL[2]);
+pub const L0: Variable = model(4, MODEL[3]);
+pub const R: Variable = model(5, MODEL[4]);
+pub const ALPHA0: Variable = model(6, MODEL[5]);
+pub const F_STEP: Variable = model(7, MODEL[6]);
+pub const THETA0: Variable = model(8, MODEL[7]);
+pub const PHI0: Variable = model(9, MODEL[8]);
+pub const THETA_DOT0: Variable = model(10, MODEL[9]);
+pub const PHI_DOT0: Variable = model(11, MODEL[10]);
+pub const G: Variable = model(12, MODEL[11]);
+pub const X0: Variable = placement(13, PLACEMENT[0]);
+pub const Y0: Variable = placement(14, PLACEMENT[1]);
+pub const HEADING: Variable = placement(15, PLACEMENT[2]);
+pub const T_START: Variable = placement(16, PLACEMENT[3]);
+pub const PUSH_OFF: Variable = switch(
+    "push_off",
+    17,
+    |p| &mut p.push_off,
+    "Trailing-leg push-off restores what the dampers take",
+);
+pub const FEEDBACK: Variable = switch(
+    "feedback",
+    18,
+    |p| &mut p.feedback,
+    "Step-to-step balance feedback, a kept pace and the stance reflex",
+);
+pub const ZETA_REFLEX: Variable = model(19, MODEL[12]);
+pub const END_ON_FALL: Variable = switch(
+    "end_on_fall",
+    26,
+    |p| &mut p.end_on_fall,
+    "A walker that cannot walk on ends the simulation (true) or stops and stands (false)",
+);
+
+// The structure's motion at the walker's contact, structure frame.
+pub const DECK_DX: Variable = input(20, INPUTS[0]);
+pub const DECK_DY: Variable = input(21, INPUTS[1]);
+pub const DECK_DZ: Variable = input(22, INPUTS[2]);
+pub const DECK_VX: Variable = input(23, INPUTS[3]);
+pub const DECK_VY: Variable = input(24, INPUTS[4]);
+pub const DECK_VZ: Variable = input(25, INPUTS[5]);
+
+// Outputs, structure frame; the load on the structure is minus the GRF.
+pub const FX: Variable = output(
+    "Fx",
+    30,
+    "N",
+    |o| o.grf.x,
+    "Total ground reaction force on the walker, x",
+);
+pub const FY: Variable = output(
+    "Fy",
+    31,
+    "N",
+    |o| o.grf.y,
+    "Total ground reaction force on the walker, y",
+);
+pub const FZ: Variable = output(
+    "Fz",
+    32,
+    "N",
+    |o| o.grf.z,
+    "Total ground reaction force on the walker, z",
+);
+pub const FX_BW: Variable = output("Fx_bw", 33, "1", |o| o.grf_bw.x, "Total GRF x in body weights");
+pub const FY_BW: Variable = output("Fy_bw", 34, "1", |o| o.grf_bw.y, "Total GRF y in body weights");
+pub const FZ_BW: Variable = output("Fz_bw", 35, "1", |o| o.grf_bw.z, "Total GRF z in body weights");
+pub const FX_LEFT: Variable = output("Fx_left", 36, "N", |o| o.left.grf.x, "Left foot GRF x");
+pub const FY_LEFT: Variable = output("Fy_left", 37, "N", |o| o.left.grf.y, "Left foot GRF y");
+pub const FZ_LEFT: Variable = output("Fz_left", 38, "N", |o| o.left.grf.z, "Left foot GRF z");
+pub const FX_RIGHT: Variable = output("Fx_right", 39, "N", |o| o.right.grf.x, "Right foot GRF x");
+pub const FY_RIGHT: Variable = output("Fy_right", 40, "N", |o| o.right.grf.y, "Right foot GRF y");
+pub const FZ_RIGHT: Variable = output("Fz_right", 41, "N", |o| o.right.grf.z, "Right foot GRF z");
+pub const PX_LEFT: Variable = output(
+    "px_left",
+    42,
+    "m",
+    |o| o.left.contact_point.x,
+    "Left contact point x (structure's material frame)",
+);
+pub const PY_LEFT: Variable = output(
+    "py_left",
+    43,
+    "m",
+    |o| o.left.contact_point.y,
+    "Left contact point y (structure's material frame)",
+);
+pub const PX_RIGHT: Variable = output(
+    "px_right",
+    44,
+    "m",
+    |o| o.right.contact_point.x,
+    "Right contact point x (structure's material frame)",
+);
+pub const PY_RIGHT: Variable = output(
+    "py_right",
+    45,
+    "m",
+    |o| o.right.contact_point.y,
+    "Right contact point y (structure's material frame)",
+);
+pub const CONTACT_LEFT: Variable = var(
+    "contact_left",
+    46,
+    "",
+    None,
+    Access::Boolean(|o| o.left.contact),
+    "Left foot on the deck",
+);
+pub const CONTACT_RIGHT: Variable = var(
+    "contact_right",
+    47,
+    "",
+    None,
+    Access::Boolean(|o| o.right.contact),
+    "Right foot on the deck",
+);
+pub const COM_X: Variable = output("com_x", 48, "m", |o| o.com.x, "Centre of mass x");
+pub const COM_Y: Variable = output("com_y", 49, "m", |o| o.com.y, "Centre of mass y");
+pub const COM_Z: Variable = output("com_z", 50, "m", |o| o.com.z, "Centre of mass z");
+pub const COM_VX: Variable = output(
+    "com_vx",
+    51,
+    "m/s",
+    |o| o.com_velocity.x,
+    "Centre of mass velocity x",
+);
+pub const COM_VY: Variable = output(
+    "com_vy",
+    52,
+    "m/s",
+    |o| o.com_velocity.y,
+    "Centre of mass velocity y",
+);
+pub const COM_VZ: Variable = output(
+    "com_vz",
+    53,
+    "m/s",
+    |o| o.com_velocity.z,
+    "Centre of mass velocity z",
+);
+pub const THETA_LEFT: Variable = output(
+    "theta_left",
+    54,
+    "rad",
+    |o| o.left.theta(),
+    "Left leg 2D angle (paper's leg coordinates, walker heading frame)",
+);
+pub const PHI_LEFT: Variable = output("phi_left", 55, "rad", |o| o.left.phi(), "Left leg 3D angle");
+pub const L_LEFT: Variable = output("l_left", 56, "m", |o| o.left.length, "Left leg length");
+pub const THETA_RIGHT: Variable = output(
+    "theta_right",
+    57,
+    "rad",
+    |o| o.right.theta(),
+    "Right leg 2D angle",
+);
+pub const PHI_RIGHT: Variable = output("phi_right", 58, "rad", |o| o.right.phi(), "Right leg 3D angle");
+pub const L_RIGHT: Variable = output("l_right", 59, "m", |o| o.right.length, "Right leg length");
+pub const STEP_COUNT: Variable = var(
+    "step_count",
+    60,
+    "",
+    None,
+    Access::Integer(|o| o.step_count as i64),
+    "Half cycles (apexes) completed",
+);
+pub const ENERGY: Variable = output(
+    "energy",
+    61,
+    "J",
+    |o| o.energy,
+    "Mechanical energy (kinetic, potential, springs)",
+);
+
+// The energy balance: energy + damper_loss + liftoff_loss - push_work - deck_work
+
+// - reflex_work stays at its start value.
+pub const DAMPER_LOSS: Variable = output(
+    "damper_loss",
+    62,
+    "J",
+    |o| o.balance.damper_loss,
+    "Energy dissipated by the leg dampers since the start",
+);
+pub const PUSH_WORK: Variable = output(
+    "push_work",
+    63,
+    "J",
+    |o| o.balance.push_work,
+    "Work done by the push-off (rest-length growth) since the start",
+);
+pub const DECK_WORK: Variable = output(
+    "deck_work",
+    64,
+    "J",
+    |o| o.balance.deck_work,
+    "Work done by the moving deck on the walker since the start",
+);
+pub const LIFTOFF_LOSS: Variable = output(
+    "liftoff_loss",
+    65,
+    "J",
+    |o| o.balance.liftoff_loss,
+    "Spring energy a leg still held when it lifted off, summed since the start",
+);
+pub const REFLEX_WORK: Variable = output(
+    "reflex_work",
+    66,
+    "J",
+    |o| o.balance.reflex_work,
+    "Work done by the stance reflex on the walker since the start",
+);
+pub const STANDING: Variable = var(
+    "standing",
+    67,
+    "",
+    None,
+    Access::Boolean(|o| o.standing),
+    "The walker could not walk on: it stopped and stands",
+);
+pub const STOP_REASON: Variable = var(
+    "stop_reason",
+    68,
+    "",
+    None,
+    Access::Integer(|o| o.stop_reason),
+    "Why it stopped",
+)
+.with_codes(&STOP_CODES);
+
 /// Every variable. The parameters' and inputs' names, ranges and descriptions are
 /// declared beside their types (`crate::params::MODEL`, `PLACEMENT`,
 /// `crate::mechanics::deck::INPUTS`); this table gives each its value reference.
 pub const VARIABLES: &[Variable] = &[
-    var("time", 0, "s", None, Access::Time, "Simulation time"),
+    TIME,
     // The walker's parameters (docs/model.md).
-    model(1, MODEL[0]),
-    model(2, MODEL[1]),
-    model(3, MODEL[2]),
-    model(4, MODEL[3]),
-    model(5, MODEL[4]),
-    model(6, MODEL[5]),
-    model(7, MODEL[6]),
-    model(8, MODEL[7]),
-    model(9, MODEL[8]),
-    model(10, MODEL[9]),
-    model(11, MODEL[10]),
-    model(12, MODEL[11]),
-    placement(13, PLACEMENT[0]),
-    placement(14, PLACEMENT[1]),
-    placement(15, PLACEMENT[2]),
-    placement(16, PLACEMENT[3]),
-    switch(
-        "push_off",
-        17,
-        |p| &mut p.push_off,
-        "Trailing-leg push-off restores what the dampers take",
-    ),
-    switch(
-        "feedback",
-        18,
-        |p| &mut p.feedback,
-        "Step-to-step balance feedback, a kept pace and the stance reflex",
-    ),
-    model(19, MODEL[12]),
-    switch(
-        "end_on_fall",
-        26,
-        |p| &mut p.end_on_fall,
-        "A walker that cannot walk on ends the simulation (true) or stops and stands (false)",
-    ),
+    M,
+    K,
+    ZETA,
+    L0,
+    R,
+    ALPHA0,
+    F_STEP,
+    THETA0,
+    PHI0,
+    THETA_DOT0,
+    PHI_DOT0,
+    G,
+    X0,
+    Y0,
+    HEADING,
+    T_START,
+    PUSH_OFF,
+    FEEDBACK,
+    ZETA_REFLEX,
+    END_ON_FALL,
     // The structure's motion at the walker's contact, structure frame.
-    input(20, INPUTS[0]),
-    input(21, INPUTS[1]),
-    input(22, INPUTS[2]),
-    input(23, INPUTS[3]),
-    input(24, INPUTS[4]),
-    input(25, INPUTS[5]),
+    DECK_DX,
+    DECK_DY,
+    DECK_DZ,
+    DECK_VX,
+    DECK_VY,
+    DECK_VZ,
     // Outputs, structure frame; the load on the structure is minus the GRF.
-    output(
-        "Fx",
-        30,
-        "N",
-        |o| o.grf.x,
-        "Total ground reaction force on the walker, x",
-    ),
-    output(
-        "Fy",
-        31,
-        "N",
-        |o| o.grf.y,
-        "Total ground reaction force on the walker, y",
-    ),
-    output(
-        "Fz",
-        32,
-        "N",
-        |o| o.grf.z,
-        "Total ground reaction force on the walker, z",
-    ),
-    output("Fx_bw", 33, "1", |o| o.grf_bw.x, "Total GRF x in body weights"),
-    output("Fy_bw", 34, "1", |o| o.grf_bw.y, "Total GRF y in body weights"),
-    output("Fz_bw", 35, "1", |o| o.grf_bw.z, "Total GRF z in body weights"),
-    output("Fx_left", 36, "N", |o| o.left.grf.x, "Left foot GRF x"),
-    output("Fy_left", 37, "N", |o| o.left.grf.y, "Left foot GRF y"),
-    output("Fz_left", 38, "N", |o| o.left.grf.z, "Left foot GRF z"),
-    output("Fx_right", 39, "N", |o| o.right.grf.x, "Right foot GRF x"),
-    output("Fy_right", 40, "N", |o| o.right.grf.y, "Right foot GRF y"),
-    output("Fz_right", 41, "N", |o| o.right.grf.z, "Right foot GRF z"),
-    output(
-        "px_left",
-        42,
-        "m",
-        |o| o.left.contact_point.x,
-        "Left contact point x (structure's material frame)",
-    ),
-    output(
-        "py_left",
-        43,
-        "m",
-        |o| o.left.contact_point.y,
-        "Left contact point y (structure's material frame)",
-    ),
-    output(
-        "px_right",
-        44,
-        "m",
-        |o| o.right.contact_point.x,
-        "Right contact point x (structure's material frame)",
-    ),
-    output(
-        "py_right",
-        45,
-        "m",
-        |o| o.right.contact_point.y,
-        "Right contact point y (structure's material frame)",
-    ),
-    var(
-        "contact_left",
-        46,
-        "",
-        None,
-        Access::Boolean(|o| o.left.contact),
-        "Left foot on the deck",
-    ),
-    var(
-        "contact_right",
-        47,
-        "",
-        None,
-        Access::Boolean(|o| o.right.contact),
-        "Right foot on the deck",
-    ),
-    output("com_x", 48, "m", |o| o.com.x, "Centre of mass x"),
-    output("com_y", 49, "m", |o| o.com.y, "Centre of mass y"),
-    output("com_z", 50, "m", |o| o.com.z, "Centre of mass z"),
-    output(
-        "com_vx",
-        51,
-        "m/s",
-        |o| o.com_velocity.x,
-        "Centre of mass velocity x",
-    ),
-    output(
-        "com_vy",
-        52,
-        "m/s",
-        |o| o.com_velocity.y,
-        "Centre of mass velocity y",
-    ),
-    output(
-        "com_vz",
-        53,
-        "m/s",
-        |o| o.com_velocity.z,
-        "Centre of mass velocity z",
-    ),
-    output(
-        "theta_left",
-        54,
-        "rad",
-        |o| o.left.theta(),
-        "Left leg 2D angle (paper's leg coordinates, walker heading frame)",
-    ),
-    output("phi_left", 55, "rad", |o| o.left.phi(), "Left leg 3D angle"),
-    output("l_left", 56, "m", |o| o.left.length, "Left leg length"),
-    output(
-        "theta_right",
-        57,
-        "rad",
-        |o| o.right.theta(),
-        "Right leg 2D angle",
-    ),
-    output("phi_right", 58, "rad", |o| o.right.phi(), "Right leg 3D angle"),
-    output("l_right", 59, "m", |o| o.right.length, "Right leg length"),
-    var(
-        "step_count",
-        60,
-        "",
-        None,
-        Access::Integer(|o| o.step_count as i64),
-        "Half cycles (apexes) completed",
-    ),
-    output(
-        "energy",
-        61,
-        "J",
-        |o| o.energy,
-        "Mechanical energy (kinetic, potential, springs)",
-    ),
+    FX,
+    FY,
+    FZ,
+    FX_BW,
+    FY_BW,
+    FZ_BW,
+    FX_LEFT,
+    FY_LEFT,
+    FZ_LEFT,
+    FX_RIGHT,
+    FY_RIGHT,
+    FZ_RIGHT,
+    PX_LEFT,
+    PY_LEFT,
+    PX_RIGHT,
+    PY_RIGHT,
+    CONTACT_LEFT,
+    CONTACT_RIGHT,
+    COM_X,
+    COM_Y,
+    COM_Z,
+    COM_VX,
+    COM_VY,
+    COM_VZ,
+    THETA_LEFT,
+    PHI_LEFT,
+    L_LEFT,
+    THETA_RIGHT,
+    PHI_RIGHT,
+    L_RIGHT,
+    STEP_COUNT,
+    ENERGY,
     // The energy balance: energy + damper_loss + liftoff_loss - push_work - deck_work
     // - reflex_work stays at its start value.
-    output(
-        "damper_loss",
-        62,
-        "J",
-        |o| o.balance.damper_loss,
-        "Energy dissipated by the leg dampers since the start",
-    ),
-    output(
-        "push_work",
-        63,
-        "J",
-        |o| o.balance.push_work,
-        "Work done by the push-off (rest-length growth) since the start",
-    ),
-    output(
-        "deck_work",
-        64,
-        "J",
-        |o| o.balance.deck_work,
-        "Work done by the moving deck on the walker since the start",
-    ),
-    output(
-        "liftoff_loss",
-        65,
-        "J",
-        |o| o.balance.liftoff_loss,
-        "Spring energy a leg still held when it lifted off, summed since the start",
-    ),
-    output(
-        "reflex_work",
-        66,
-        "J",
-        |o| o.balance.reflex_work,
-        "Work done by the stance reflex on the walker since the start",
-    ),
-    var(
-        "standing",
-        67,
-        "",
-        None,
-        Access::Boolean(|o| o.standing),
-        "The walker could not walk on: it stopped and stands",
-    ),
-    var(
-        "stop_reason",
-        68,
-        "",
-        None,
-        Access::Integer(|o| o.stop_reason),
-        "Why it stopped: 0 walking, 1 CoM too low to walk on, 2 a leg collapsed, 3 CoM down to the feet, 4 lost footing, 5 integration failed",
-    ),
+    DAMPER_LOSS,
+    PUSH_WORK,
+    DECK_WORK,
+    LIFTOFF_LOSS,
+    REFLEX_WORK,
+    STANDING,
+    STOP_REASON,
 ];
 
 /// The variable table (a function, for the call sites that read better so).
@@ -687,14 +787,42 @@ mod tests {
     }
 
     #[test]
-    fn the_table_covers_the_fmu_contract() {
-        // fmu.md's names: parameters, inputs and outputs.
-        let contract = "m k zeta l0 R alpha0 f_step theta0 phi0 theta_dot0 phi_dot0 g x0 y0 heading t_start \
-             deck_dx deck_dy deck_dz deck_vx deck_vy deck_vz Fx Fy Fz Fx_left Fy_left Fz_left Fx_right Fy_right \
-             Fz_right px_left py_left px_right py_right contact_left contact_right com_x com_y com_z com_vx com_vy \
-             com_vz theta_left phi_left l_left theta_right phi_right l_right step_count energy Fx_bw Fy_bw Fz_bw";
-        for name in contract.split_whitespace() {
-            assert!(by_name(name).is_some(), "{name} is missing");
+    fn every_quantity_declared_beside_its_type_is_in_the_table_once_as_declared() {
+        // A parameter or input added to `params::MODEL`, `PLACEMENT` or `deck::INPUTS`
+        // and forgotten here would be one the FMU cannot set.
+        let declared = MODEL
+            .iter()
+            .map(|d| (d.name, d.range, d.description))
+            .chain(PLACEMENT.iter().map(|d| (d.name, d.range, d.description)))
+            .chain(INPUTS.iter().map(|d| (d.name, d.range, d.description)));
+        let mut count = 0;
+        for (name, range, description) in declared {
+            let found: Vec<_> = VARIABLES.iter().filter(|v| v.name == name).collect();
+            assert_eq!(found.len(), 1, "{name} is in the table {} times", found.len());
+            assert_eq!(found[0].range, Some(range), "{name}'s range");
+            assert_eq!(found[0].description, description, "{name}'s description");
+            count += 1;
+        }
+        let real_settable = VARIABLES
+            .iter()
+            .filter(|v| {
+                matches!(
+                    v.access,
+                    Access::Model(_) | Access::Placement(_) | Access::Input(_)
+                )
+            })
+            .count();
+        assert_eq!(
+            count, real_settable,
+            "the table has a real parameter or input declared nowhere"
+        );
+    }
+
+    #[test]
+    fn the_stop_codes_are_shown_with_the_variable() {
+        let shown = STOP_REASON.described();
+        for (code, what) in STOP_CODES {
+            assert!(shown.contains(&format!("{code} {what}")), "{shown}");
         }
     }
 

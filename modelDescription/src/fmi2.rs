@@ -175,7 +175,7 @@ pub fn model_description(table: &[Variable]) -> ModelDescription {
             ScalarVariable {
                 name: v.name.to_owned(),
                 value_reference: v.value_reference,
-                description: v.description.to_owned(),
+                description: v.described(),
                 causality: causality(v.causality()).to_owned(),
                 variability: variability(v.variability()).to_owned(),
                 initial: initial(v.initial()),

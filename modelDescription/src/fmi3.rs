@@ -151,7 +151,7 @@ pub fn model_description(table: &[Variable]) -> ModelDescription {
                 declared_type: declared_type(v.unit).map(str::to_owned),
                 name: v.name.to_owned(),
                 value_reference: v.value_reference,
-                description: v.description.to_owned(),
+                description: v.described(),
                 causality: causality(v.causality()).to_owned(),
                 variability: variability(v.variability()).to_owned(),
                 initial: initial(v.initial()),

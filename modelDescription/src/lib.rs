@@ -198,7 +198,7 @@ pub fn markdown(table: &[Variable]) -> String {
             opt(v.min()),
             opt(v.max()),
             start_text(v.start()).unwrap_or_default(),
-            v.description
+            v.described()
         );
     }
     out.push_str("\nRules between parameters, checked when the walker is built:\n\n");

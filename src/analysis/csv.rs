@@ -5,7 +5,10 @@ use std::io::Write;
 use std::path::Path;
 
 use crate::analysis::metrics::{FootSeries, ForceSeries};
-use crate::variables::{columns, COLUMNS};
+use crate::variables::{
+    columns, Variable, COLUMNS, CONTACT_LEFT, CONTACT_RIGHT, FX_LEFT, FX_RIGHT, FY_LEFT, FY_RIGHT, FZ_LEFT,
+    FZ_RIGHT, TIME,
+};
 use crate::walker::outputs::Outputs;
 
 /// One sample: the value of each column of [`columns`], in its order.
@@ -25,11 +28,11 @@ pub fn column_names() -> Vec<&'static str> {
     columns().map(|v| v.name).collect()
 }
 
-/// The position of column `name` in a [`Row`].
-pub fn column(name: &str) -> usize {
+/// The position of the output `v` in a [`Row`].
+pub fn column(v: &Variable) -> usize {
     columns()
-        .position(|v| v.name == name)
-        .unwrap_or_else(|| panic!("no output column {name}"))
+        .position(|c| c.value_reference == v.value_reference)
+        .unwrap_or_else(|| panic!("{} is not an output column", v.name))
 }
 
 /// Writes outputs as CSV with a header row; full precision (round-trip f64).
@@ -76,10 +79,10 @@ pub fn force_series(rows: &[Outputs]) -> ForceSeries {
 
 /// [`force_series`] of rows (as an FMU's outputs give them).
 pub fn force_series_of_rows(rows: &[Row]) -> ForceSeries {
-    let time = column("time");
-    let foot = |side: &str| {
-        let [x, y, z] = ["x", "y", "z"].map(|a| column(&format!("F{a}_{side}")));
-        let contact = column(&format!("contact_{side}"));
+    let time = column(&TIME);
+    let foot = |[fx, fy, fz, touching]: [&Variable; 4]| {
+        let [x, y, z] = [fx, fy, fz].map(column);
+        let contact = column(touching);
         FootSeries {
             force: rows.iter().map(|r| [r[x], r[y], r[z]]).collect(),
             contact: rows.iter().map(|r| r[contact] != 0.0).collect(),
@@ -93,7 +96,7 @@ pub fn force_series_of_rows(rows: &[Row]) -> ForceSeries {
     ForceSeries {
         t0: rows.first().map_or(0.0, |r| r[time]),
         dt,
-        left: foot("left"),
-        right: foot("right"),
+        left: foot([&FX_LEFT, &FY_LEFT, &FZ_LEFT, &CONTACT_LEFT]),
+        right: foot([&FX_RIGHT, &FY_RIGHT, &FZ_RIGHT, &CONTACT_RIGHT]),
     }
 }

@@ -43,8 +43,8 @@ impl StopReason {
         }
     }
 
-    /// The code the FMU reports (`stop_reason`; 0 while walking).
-    pub fn code(self) -> i64 {
+    /// The code the FMU reports (`stop_reason`; 0 while walking, [`STOP_CODES`]).
+    pub const fn code(self) -> i64 {
         match self {
             StopReason::Stumbled => 1,
             StopReason::LegCollapsed => 2,
@@ -53,17 +53,37 @@ impl StopReason {
             StopReason::Solver => 5,
         }
     }
-}
 
-impl std::fmt::Display for StopReason {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
+    /// Why, in words.
+    pub const fn describe(self) -> &'static str {
+        match self {
             StopReason::Stumbled => "its CoM sank too low to walk on",
             StopReason::LegCollapsed => "a leg collapsed to half its rest length",
             StopReason::ComBelowFeet => "its CoM sank to the height of its feet",
             StopReason::LostFooting => "its feet touched down and lifted off again and again",
             StopReason::Solver => "its integration could not go on",
-        })
+        }
+    }
+}
+
+/// Every code of `stop_reason` and what it means (the variable table shows them).
+pub const STOP_CODES: [(i64, &str); 6] = {
+    const fn of(r: StopReason) -> (i64, &'static str) {
+        (r.code(), r.describe())
+    }
+    [
+        (0, "walking"),
+        of(StopReason::Stumbled),
+        of(StopReason::LegCollapsed),
+        of(StopReason::ComBelowFeet),
+        of(StopReason::LostFooting),
+        of(StopReason::Solver),
+    ]
+};
+
+impl std::fmt::Display for StopReason {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.describe())
     }
 }
 

@@ -5,6 +5,7 @@
 //! sample, uniformly spaced. The feet's forces become plates 1 (left) and 2 (right),
 //! the total plate 1; there are no centres of pressure.
 
+use crate::variables;
 use std::path::Path;
 
 use super::{sample_rows, ForceRecord, MeasuredError, Plate};
@@ -21,10 +22,16 @@ fn bad(name: &str, why: impl std::fmt::Display) -> MeasuredError {
     MeasuredError::Format(format!("{name} is not a force table: {why}"))
 }
 
+/// The columns of a table, named as the FMU's outputs.
 const FEET: [&str; 6] = [
-    "Fx_left", "Fy_left", "Fz_left", "Fx_right", "Fy_right", "Fz_right",
+    variables::FX_LEFT.name,
+    variables::FY_LEFT.name,
+    variables::FZ_LEFT.name,
+    variables::FX_RIGHT.name,
+    variables::FY_RIGHT.name,
+    variables::FZ_RIGHT.name,
 ];
-const TOTAL: [&str; 3] = ["Fx", "Fy", "Fz"];
+const TOTAL: [&str; 3] = [variables::FX.name, variables::FY.name, variables::FZ.name];
 
 impl ForceRecord {
     /// Reads a force table (see the module's format).

@@ -16,6 +16,7 @@ use metaheuristics_nature as mh;
 use serde::Serialize;
 use walker3d::analysis::footfall::Load;
 use walker3d::measured::fit::{model_footfall, Errors, Stance, Target};
+use walker3d::variables;
 use walker3d::variables::{by_name, Access};
 use walker3d::walker::gait_solve::Effort;
 use walker3d::Params;
@@ -24,12 +25,12 @@ use walker3d::Params;
 /// people's values (the paper's stiffness range is 17.5–22.5 kN/m at 80 kg; leg rest
 /// lengths of adults, feet of up to the leg's half).
 pub const FITTED: [(&str, [f64; 2]); 6] = [
-    ("k", [8_000.0, 60_000.0]),
-    ("zeta", [0.0, 0.3]),
-    ("alpha0", [0.2, 0.6]),
-    ("l0", [0.6, 1.2]),
-    ("R", [0.0, 0.45]),
-    ("phi0", [0.0, 1.5]),
+    (variables::K.name, [8_000.0, 60_000.0]),
+    (variables::ZETA.name, [0.0, 0.3]),
+    (variables::ALPHA0.name, [0.2, 0.6]),
+    (variables::L0.name, [0.6, 1.2]),
+    (variables::R.name, [0.0, 0.45]),
+    (variables::PHI0.name, [0.0, 1.5]),
 ];
 
 /// A candidate the model cannot walk (no gait, or parameters out of range) scores this

@@ -132,7 +132,10 @@ pub fn variables_help() -> String {
         };
         text += &format!(
             "  {:<11} {:<34} default {:<20} {}\n",
-            v.name, range, default, v.description
+            v.name,
+            range,
+            default,
+            v.described()
         );
     }
     text

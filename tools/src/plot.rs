@@ -5,6 +5,9 @@ use std::path::Path;
 
 use plotters::prelude::*;
 use walker3d::analysis::csv::{column, row, Row};
+use walker3d::variables::{
+    Variable, FX_BW, FX_LEFT, FX_RIGHT, FY_BW, FY_LEFT, FY_RIGHT, FZ, FZ_BW, FZ_LEFT, FZ_RIGHT, TIME,
+};
 use walker3d::Outputs;
 
 pub(crate) fn register_font() {
@@ -114,7 +117,7 @@ pub fn plot_forces(path: &Path, rows: &[Outputs], title: &str) -> Result<(), Plo
 
 /// [`plot_forces`] of rows (as an FMU's outputs give them).
 pub fn plot_rows(path: &Path, rows: &[Row], title: &str) -> Result<(), PlotError> {
-    let (time, fz, fz_bw) = (column("time"), column("Fz"), column("Fz_bw"));
+    let (time, fz, fz_bw) = (column(&TIME), column(&FZ), column(&FZ_BW));
     let weight = rows
         .iter()
         .find(|r| r[fz] != 0.0)
@@ -122,31 +125,19 @@ pub fn plot_rows(path: &Path, rows: &[Row], title: &str) -> Result<(), PlotError
         .ok_or("no forces to plot: the walker never stepped on")?;
     let t0 = rows.first().map_or(0.0, |r| r[time]);
     let t1 = rows.last().map_or(1.0, |r| r[time]);
-    let panel = |label: &'static str, axis: &str| {
+    let panel = |label: &'static str, [left, right, total]: [&Variable; 3]| {
         let series = |c: usize, scale: f64| rows.iter().map(|r| (r[time], r[c] * scale)).collect::<Vec<_>>();
         let lines = vec![
-            (
-                "left".to_string(),
-                BLUE,
-                series(column(&format!("F{axis}_left")), 1.0 / weight),
-            ),
-            (
-                "right".to_string(),
-                RED,
-                series(column(&format!("F{axis}_right")), 1.0 / weight),
-            ),
-            (
-                "total".to_string(),
-                BLACK,
-                series(column(&format!("F{axis}_bw")), 1.0),
-            ),
+            ("left".to_string(), BLUE, series(column(left), 1.0 / weight)),
+            ("right".to_string(), RED, series(column(right), 1.0 / weight)),
+            ("total".to_string(), BLACK, series(column(total), 1.0)),
         ];
         (label, lines)
     };
     let panels = [
-        panel("vertical Fz (BW)", "z"),
-        panel("fore-aft Fx (BW)", "x"),
-        panel("lateral Fy (BW)", "y"),
+        panel("vertical Fz (BW)", [&FZ_LEFT, &FZ_RIGHT, &FZ_BW]),
+        panel("fore-aft Fx (BW)", [&FX_LEFT, &FX_RIGHT, &FX_BW]),
+        panel("lateral Fy (BW)", [&FY_LEFT, &FY_RIGHT, &FY_BW]),
     ];
     draw_page(path, title, "time (s)", (t0, t1), panels)
 }

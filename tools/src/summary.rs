@@ -2,16 +2,17 @@
 
 use walker3d::analysis::csv::{column, force_series_of_rows, Row};
 use walker3d::analysis::metrics::GaitMetrics;
+use walker3d::variables;
 
 /// The gait measures of rows sampled uniformly (the first second, where the walker
 /// settles, left out), as the main commands print them.
 pub fn summary(rows: &[Row], body_weight: f64) -> String {
-    let time = column("time");
+    let time = column(&variables::TIME);
     let settled: Vec<Row> = rows.iter().filter(|r| r[time] >= 1.0).copied().collect();
     if settled.len() < 2 {
         return "  (no gait metrics: they leave out the first second, walk longer)".into();
     }
-    let vx = column("com_vx");
+    let vx = column(&variables::COM_VX);
     let speed = settled.iter().map(|r| r[vx]).sum::<f64>() / settled.len().max(1) as f64;
     match GaitMetrics::compute(&force_series_of_rows(&settled), body_weight) {
         Ok(m) => format!(

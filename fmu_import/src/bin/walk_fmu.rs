@@ -163,7 +163,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     println!(
         "  steps walked {}",
-        rows.last().map_or(0.0, |r| r[csv::column("step_count")])
+        rows.last()
+            .map_or(0.0, |r| r[csv::column(&walker3d::variables::STEP_COUNT)])
     );
     println!("{}", summary::summary(&rows, weight[0] * weight[1]));
     println!("  wrote {} and {}", csv_path.display(), png.display());
