@@ -493,14 +493,14 @@ pub const DAMPER_LOSS: Variable = output(
     62,
     "J",
     |o| o.balance.damper_loss,
-    "Energy dissipated by the leg dampers since the start",
+    "Energy dissipated by the leg dampers (and a stopped walker's standing body) since the start",
 );
 pub const PUSH_WORK: Variable = output(
     "push_work",
     63,
     "J",
     |o| o.balance.push_work,
-    "Work done by the push-off (rest-length growth) since the start",
+    "Work done by the push-off (rest-length growth) since the start, and by a stopped walker's own effort as it stands",
 );
 pub const DECK_WORK: Variable = output(
     "deck_work",
@@ -514,7 +514,7 @@ pub const LIFTOFF_LOSS: Variable = output(
     65,
     "J",
     |o| o.balance.liftoff_loss,
-    "Spring energy a leg still held when it lifted off, summed since the start",
+    "Spring energy a leg still held when it lifted off (or when the walker stopped), summed since the start",
 );
 pub const REFLEX_WORK: Variable = output(
     "reflex_work",

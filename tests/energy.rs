@@ -95,3 +95,38 @@ fn power_balance_holds_on_a_moving_deck() {
     // measured 2.0e-13
     assert!(worst <= 2e-11, "power balance residual {worst:.3e} of the energy");
 }
+
+#[test]
+fn energy_balance_holds_through_a_stop_and_while_standing() {
+    // The deck of `moving_deck.rs`'s stop: 6 m/s² vertically at 2.5 Hz. At the stop
+    // the legs' springs let go (booked as at a liftoff) and the standing body's own
+    // effort (its springs taking its weight, its reference moving) is booked with the
+    // push-off's work.
+    let mut walker = Walker::new(Params::default()).unwrap();
+    let e0 = walker.outputs().energy;
+    let w = 2.0 * std::f64::consts::PI * 2.5;
+    let amplitude = 6.0 / (w * w);
+    let (mut walking, mut standing) = (0.0f64, 0.0f64);
+    let dt = 1e-3;
+    for i in 0..6000 {
+        let t = i as f64 * dt;
+        let deck = DeckInput {
+            displacement: Vector3::new(0.0, 0.0, amplitude * (w * t).sin()),
+            velocity: Vector3::new(0.0, 0.0, amplitude * w * (w * t).cos()),
+        };
+        let o = walker.advance(dt, &deck).unwrap();
+        let residual = balance_residual(&o, e0).abs() / e0;
+        if o.standing {
+            standing = standing.max(residual);
+        } else {
+            walking = walking.max(residual);
+        }
+    }
+    assert!(walker.stopped().is_some(), "it stops on this deck");
+    println!("energy balance residual {walking:.2e} walking, {standing:.2e} standing (of the energy)");
+    // measured: 5.8e-13 walking, 5.2e-8 standing: the standing body's classical
+    // Runge–Kutta at 1 ms against its quadratures, second order where the rise's
+    // acceleration has its kinks (1.2e-8 at 0.5 ms, 2.9e-9 at 0.25 ms).
+    assert!(walking <= 1e-11, "walking: {walking:.3e}");
+    assert!(standing <= 5e-7, "standing: {standing:.3e}");
+}

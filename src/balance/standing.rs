@@ -250,7 +250,8 @@ impl Body {
     /// ẏ of the standing body: the feet move with the deck.
     fn rhs(&self, k: &Constants, t: f64, y: &StateVec, deck: &Deck) -> StateVec {
         let f = self.force(k, t, y, deck);
-        let w = com_velocity(y) - deck.velocity - self.reference(t).rate;
+        let reference = self.reference(t);
+        let w = com_velocity(y) - deck.velocity - reference.rate;
         let mut dy = [0.0; crate::mechanics::dynamics::N];
         dy[ix::R..ix::R + 3].copy_from_slice(&y[ix::V..ix::V + 3]);
         dy[ix::V] = f.x / self.m;
@@ -263,6 +264,10 @@ impl Body {
         }
         dy[ix::DAMPER_LOSS] = self.c_h * (w.x * w.x + w.y * w.y) + self.c_v * w.z * w.z;
         dy[ix::DECK_WORK] = f.dot(&deck.velocity);
+        // The body's own effort moving its reference: with u = v − v_deck − ȯ,
+        // d/dt (½ m v² + m g z + ½ eᵀ K e) = F·v_deck + F·ȯ + m ö·u − uᵀ C u, booked with
+        // the push-off as the walker's active work.
+        dy[ix::PUSH_WORK] = f.dot(&reference.rate) + self.m * reference.acceleration.dot(&w);
         dy
     }
 

@@ -449,9 +449,13 @@ impl Walker {
     /// Stops walking now: both feet on the deck (a foot in the air is set down beside
     /// the other, a step width apart), the body standing on them from here on.
     fn stop(&mut self, reason: StopReason) {
-        let deck_velocity = self.walker_deck(&self.state.deck, self.state.held_since).velocity;
+        let deck = self.walker_deck(&self.state.deck, self.state.held_since);
+        let deck_velocity = deck.velocity;
         let halt = self.gait.tuning.standing.halt;
         let s = &mut self.state;
+        // The legs' springs let go as at a liftoff.
+        let legs_spring = dynamics::spring_energy(&self.k, s.time, &s.core.y, &s.core.phase.support, &deck);
+        s.core.liftoff_loss += legs_spring;
         let y = &mut s.core.y;
         let width = self.gait.step_width;
         // Its last step: the feet land a step width apart where the CoM, braking
@@ -476,6 +480,9 @@ impl Walker {
             velocity: velocity.into(),
         };
         s.stopped = Some(stop);
+        // The standing body's springs hold its weight from now on: its own work.
+        let body = Body::new(&self.k, &self.gait.tuning.standing).after(&stop);
+        s.core.y[ix::PUSH_WORK] += body.spring_energy(&self.k, s.time, &s.core.y, &deck);
     }
 
     /// The body a stopped walker stands on.
