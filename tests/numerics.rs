@@ -51,7 +51,8 @@ fn outputs_do_not_depend_on_the_communication_step() {
         assert_eq!(a.step_count, c.step_count);
     }
     println!("largest difference between 0.1, 1 and 10 ms steps: {worst:.3e} BW");
-    // measured 5.3e-11 BW (the spec asks for 1e-6)
+    // measured 7.6e-10 BW (5.3e-11 before the orbit solve took the paper's touchdown
+    // arithmetic again: the integrator's rtol of 1e-10 over 4.9 s; the spec asks for 1e-6)
     assert!(
         worst < 5e-9,
         "forces differ by {worst:.3e} BW between communication steps"
