@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """A scipy peer of the Rust walker, for the cost comparison of docs/performance.md.
 
-The same physics as src/dynamics.rs and src/gait.rs (the Cartesian formulation of
+The same physics as src/mechanics/dynamics.rs and src/mechanics/gait.rs (the Cartesian formulation of
 the model spec): a point mass on two massless spring-damper legs with rolling
 hemispherical feet, touchdown of the swing leg at the impact angle with Hof-style
 lateral placement on the extrapolated CoM plus the step offset, liftoff at zero leg
@@ -31,11 +31,11 @@ import scipy
 from scipy.integrate import DOP853, solve_ivp
 
 LEFT, RIGHT = 0, 1
-# State layout (src/dynamics.rs, ix): r (0..3), v (3..6), feet (6, 7) and (8, 9),
+# State layout (src/mechanics/dynamics.rs, ix): r (0..3), v (3..6), feet (6, 7) and (8, 9),
 # damper loss, push-off work, deck work.
 N = 13
 FOOT = (6, 8)
-# src/gait.rs COLLAPSE_FRACTION; src/control.rs CONTROL_LIMIT (private consts there).
+# src/mechanics/gait.rs COLLAPSE_FRACTION; the control limits of balance::tuning::StepControl (an older full-state design: the peer runs the passive walker).
 COLLAPSE_FRACTION = 0.5
 CONTROL_LIMIT = (0.15, 0.08, 0.25)
 
@@ -49,7 +49,7 @@ def other(leg):
 
 
 class Phase:
-    """src/gait.rs Phase: contact, push (leg, t0, rate) or None, swing leg, apex armed."""
+    """src/mechanics/gait.rs Phase: contact, push (leg, t0, rate) or None, swing leg, apex armed."""
 
     def __init__(self, stance, push_enabled):
         self.contact = [False, False]
@@ -93,7 +93,7 @@ class Walker:
         self.control = self.control_at_apex(RIGHT)
         self.start_control_diff = max(abs(a - b) for a, b in zip(self.control, start["control"]))
 
-    # --- dynamics (src/dynamics.rs leg_state and rhs) ------------------------------
+    # --- dynamics (src/mechanics/dynamics.rs leg_state and rhs) ------------------------------
     def leg(self, t, y, i, push):
         """Leg force, GRF and foot velocity of leg i in contact (still deck)."""
         R = self.R
@@ -166,7 +166,7 @@ class Walker:
             out[i, 0], out[i, 1], out[i, 2] = dx * s, dy * s, (dz + R) * s
         return out
 
-    # --- events (src/gait.rs armed_events, event_value, apply_event) ---------------
+    # --- events (src/mechanics/gait.rs armed_events, event_value, apply_event) ---------------
     def armed_events(self):
         ph = self.phase
         alpha = self.control[0]
@@ -233,7 +233,7 @@ class Walker:
             self.control = self.control_at_apex(leg)
 
     def control_at_apex(self, stance):
-        """src/control.rs Feedback::control of the apex state (src/walker.rs ApexRecord)."""
+        """src/balance/step_control.rs Feedback::control of the apex state (src/walker/mod.rs ApexRecord)."""
         if self.feedback is None:
             return self.orbit_control
         y = self.y

@@ -59,7 +59,7 @@
 //! ẍ = (R + l cos θ) θ̈ + sin θ l̈ + 2 cos θ θ̇ l̇ − l sin θ θ̇²,
 //! z̈ = cos θ l̈ − l sin θ θ̈ − 2 sin θ θ̇ l̇ − l cos θ θ̇².
 //!
-//! Events, as in the crate's conventions (src/gait.rs): start at an apex of single
+//! Events, as in the crate's conventions (src/mechanics/gait.rs): start at an apex of single
 //! support on the right leg (right foot at x = −d_x, CoM at x = 0); touchdown of the
 //! swing leg when z − l0 cos α − R crosses zero downwards, the new foot centre at
 //! x + l0 sin α; at touchdown the trailing leg pushes off, L1 = l0 + ρ (t − t_td);
