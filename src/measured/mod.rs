@@ -127,17 +127,29 @@ fn sample_rows<'a>(
     for (label, line) in rows.filter(|(_, l)| !l.trim().is_empty()) {
         let row: Vec<f64> = split(line)
             .into_iter()
-            .map(|v| v.trim().parse::<f64>())
-            .collect::<Result<_, _>>()
-            .map_err(|e| what(format!("{label}: {e}")))?;
+            .enumerate()
+            .map(|(j, v)| {
+                v.trim().parse::<f64>().map_err(|_| {
+                    what(format!(
+                        "{label}, column {}: {:?} is not a number",
+                        j + 1,
+                        v.trim()
+                    ))
+                })
+            })
+            .collect::<Result<_, _>>()?;
         if row.len() != width {
             return Err(what(format!(
                 "{label} has {} values for {width} columns",
                 row.len()
             )));
         }
-        if row.iter().any(|x| !x.is_finite()) {
-            return Err(what(format!("{label} holds a value that is not finite")));
+        if let Some(j) = row.iter().position(|x| !x.is_finite()) {
+            return Err(what(format!(
+                "{label}, column {}, holds a value that is not finite ({})",
+                j + 1,
+                row[j]
+            )));
         }
         out.push(row);
     }

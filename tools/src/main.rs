@@ -100,8 +100,20 @@ struct FitOptions {
     out: PathBuf,
 }
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
-    match Cli::parse().command {
+/// Runs the command; an error is told as a sentence (its `Display`), not in Rust's
+/// debug form, and the program exits with status 1.
+fn main() -> std::process::ExitCode {
+    match run(Cli::parse().command) {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("walker3d: {e}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(command: Command) -> Result<(), Box<dyn std::error::Error>> {
+    match command {
         Command::Walk(run) => walk(&run),
         Command::Fit(options) => fit(&options),
         Command::Sweep(options) => walker3d_tools::sweep::run(&options),

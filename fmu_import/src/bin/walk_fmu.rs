@@ -46,8 +46,18 @@ enum Source {
     Boolean(usize),
 }
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let args = Args::parse();
+/// Runs the walk; an error is told as a sentence, not in Rust's debug form.
+fn main() -> std::process::ExitCode {
+    match run(Args::parse()) {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("walk_fmu: {e}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
     log::set_logger(&Messages).map_err(|e| e.to_string())?;
     log::set_max_level(log::LevelFilter::Warn);
     let fmus = fmu_build::build_fmus(&fmu_build::target_dir().join("fmu"))?;
