@@ -17,7 +17,7 @@
 use std::sync::Arc;
 
 use crate::analysis::footfall::Load;
-use crate::analysis::metrics::{self, Foot, GaitMetrics, MetricsError};
+use crate::analysis::metrics::{self, Foot, ForceSeries, GaitMetrics, MetricsError};
 use crate::measured::schreiber::Trial;
 use crate::measured::MeasuredWalk;
 use crate::mechanics::deck::DeckInput;
@@ -221,6 +221,22 @@ pub struct Target {
     pub near: Option<(Apex, Control)>,
 }
 
+/// One over the mean interval between successive touchdowns of alternate feet among the
+/// complete stances, Hz (`None` without two of them).
+fn step_frequency_of_touchdowns(series: &ForceSeries) -> Option<f64> {
+    let mut complete: Vec<metrics::Stance> = metrics::stances(series)
+        .into_iter()
+        .filter(|s| s.complete)
+        .collect();
+    complete.sort_by_key(|s| s.first);
+    let steps: Vec<usize> = complete
+        .windows(2)
+        .filter(|w| w[0].foot != w[1].foot)
+        .map(|w| w[1].first - w[0].first)
+        .collect();
+    (!steps.is_empty()).then(|| steps.len() as f64 / (steps.iter().sum::<usize>() as f64 * series.dt))
+}
+
 impl Target {
     pub fn new(name: &str, mass: f64, f_step: f64, dt: f64, stances: Vec<(Foot, Stance)>) -> Self {
         let start = Params {
@@ -264,7 +280,12 @@ impl Target {
         let series = &walk.series;
         let g = Params::default().g;
         let mass = mass.unwrap_or(walk.body_weight / g);
-        let f_step = GaitMetrics::compute(series, mass * g)?.step_frequency;
+        let f_step = match GaitMetrics::compute(series, mass * g) {
+            Ok(m) => m.step_frequency,
+            // Fewer than a whole stride: one over the mean time between successive
+            // touchdowns of alternate feet.
+            Err(e) => step_frequency_of_touchdowns(series).ok_or(e)?,
+        };
         let stances: Vec<(Foot, Stance)> = metrics::stances(series)
             .into_iter()
             .filter(|s| s.complete)
@@ -401,5 +422,82 @@ mod tests {
         // sample above 20 N, a few ms after the model's touchdown), 0.067 with k 10 % off.
         assert!(own.whole[2] < 0.01, "{own:?}");
         assert!(softer.whole[2] > 5.0 * own.whole[2], "{softer:?}");
+    }
+
+    #[test]
+    fn a_lab_s_two_stance_table_with_times_to_six_decimals_fits() {
+        use crate::measured::plain::ForceUnit;
+        use crate::measured::ForceRecord;
+        // What most gait labs record: one stance of each foot on its own plate, here at
+        // 450 Hz with the times exported to six decimals (rounded by up to 5e-7 s, 2e-4
+        // of a sample interval): the model's walk, each foot's force kept only in the
+        // stance a plate would have caught.
+        let truth = Params {
+            m: 68.0,
+            k: 21_000.0,
+            f_step: 1.9,
+            ..Params::default()
+        };
+        let mut walker = Walker::new(truth).unwrap();
+        let dt = 1.0 / 450.0;
+        let mut samples = Vec::new();
+        for i in 0..1300 {
+            let o = if i == 0 {
+                walker.outputs()
+            } else {
+                walker.advance(dt, &DeckInput::default()).unwrap()
+            };
+            samples.push((
+                i as f64 * dt,
+                o.left.grf,
+                o.right.grf,
+                o.left.contact,
+                o.right.contact,
+            ));
+        }
+        // The first whole left stance after 0.6 s, and the right stance that follows it.
+        let stance_of = |left: bool, after: usize| {
+            let on = |k: usize| if left { samples[k].3 } else { samples[k].4 };
+            let first = (after..samples.len())
+                .find(|&k| on(k) && !on(k - 1))
+                .unwrap_or_else(|| panic!("no touchdown after {after}"));
+            let last = (first..samples.len())
+                .find(|&k| !on(k))
+                .unwrap_or_else(|| panic!("stance from {first} does not end"))
+                - 1;
+            (first, last)
+        };
+        let left = stance_of(true, 270);
+        let right = stance_of(false, left.0);
+        let mut text = String::from("time,Fx_left,Fy_left,Fz_left,Fx_right,Fy_right,Fz_right\n");
+        for (k, (t, l, r, _, _)) in samples.iter().enumerate() {
+            let keep = |(a, b): (usize, usize)| (a..=b).contains(&k);
+            let l = if keep(left) { *l } else { Default::default() };
+            let r = if keep(right) { *r } else { Default::default() };
+            text += &format!("{t:.6},{},{},{},{},{},{}\n", l.x, l.y, l.z, r.x, r.y, r.z);
+        }
+        let walk = ForceRecord::parse_table(&text, "two stances", ForceUnit::Newtons)
+            .unwrap()
+            .walk(&[1, 2])
+            .unwrap();
+        let target = Target::of_walk("two stances", &walk, None).unwrap();
+        println!(
+            "f_step {:.4} Hz, mass {:.2} kg, {} stances",
+            target.f_step,
+            target.mass,
+            target.stances.len()
+        );
+        // Measured: f_step 1.8987 Hz (one step, to a sample of 2.2 ms), mass 67.98 kg
+        // (the mean vertical force over one step between the two stances); the truth's
+        // vertical error 0.0103 BW (the 450 Hz sampling of the stances' starts), k 10 %
+        // off 0.071 BW.
+        assert_eq!(target.stances.len(), 2);
+        assert!((target.f_step - 1.9).abs() < 0.01, "f_step {}", target.f_step);
+        assert!((target.mass - 68.0).abs() < 0.5, "mass {}", target.mass);
+        let own = target.errors(&truth).unwrap();
+        let softer = target.errors(&Params { k: 19_000.0, ..truth }).unwrap();
+        println!("own {own:?}\nsofter {softer:?}");
+        assert!(own.whole[2] < 0.02, "{own:?}");
+        assert!(softer.whole[2] > 3.0 * own.whole[2], "{softer:?}");
     }
 }

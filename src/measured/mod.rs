@@ -116,7 +116,9 @@ impl From<MetricsError> for MeasuredError {
 
 /// Rows of numbers, one per `(label, line)`, each `width` finite values split by
 /// `split`, and the sample interval of their first column (time), which must be
-/// uniform; the error says which row and why (`what` names the file for the messages).
+/// uniform to the precision the times are written with (times exported rounded to a
+/// few decimals are a uniform sampling rounded); the error says which row and why
+/// (`what` names the file for the messages).
 fn sample_rows<'a>(
     rows: impl Iterator<Item = (String, &'a str)>,
     split: fn(&str) -> Vec<&str>,
@@ -124,8 +126,17 @@ fn sample_rows<'a>(
     what: &dyn Fn(String) -> MeasuredError,
 ) -> Result<(Vec<Vec<f64>>, f64), MeasuredError> {
     let mut out: Vec<Vec<f64>> = Vec::new();
+    // The finest decimal the times are written to (None: some in exponent form).
+    let mut decimals = Some(0usize);
     for (label, line) in rows.filter(|(_, l)| !l.trim().is_empty()) {
-        let row: Vec<f64> = split(line)
+        let fields = split(line);
+        if let Some(time) = fields.first().map(|t| t.trim()) {
+            decimals = match (decimals, time.contains(['e', 'E'])) {
+                (Some(d), false) => Some(d.max(time.split_once('.').map_or(0, |(_, f)| f.len()))),
+                _ => None,
+            };
+        }
+        let row: Vec<f64> = fields
             .into_iter()
             .enumerate()
             .map(|(j, v)| {
@@ -158,9 +169,14 @@ fn sample_rows<'a>(
     }
     let n = out.len();
     let dt = (out[n - 1][0] - out[0][0]) / (n - 1) as f64;
+    // Two times rounded to the last written decimal differ from the sampling's
+    // interval by at most that decimal; a missing or doubled sample moves one by a
+    // whole interval, so no more than half of one is rounding.
+    let rounding = decimals.map_or(0.0, |d| 10f64.powi(-(d as i32)) * 1.001);
+    let allowed = (1e-6 * dt.abs().max(1e-12)).max(rounding.min(0.5 * dt.abs()));
     let uniform = out
         .windows(2)
-        .all(|w| ((w[1][0] - w[0][0]) - dt).abs() <= 1e-6 * dt.abs().max(1e-12));
+        .all(|w| ((w[1][0] - w[0][0]) - dt).abs() <= allowed);
     if !dt.is_finite() || dt <= 0.0 || !uniform {
         return Err(what("the samples are not uniformly spaced in time".into()));
     }
@@ -381,7 +397,8 @@ impl ForceRecord {
     /// the stance) and estimates the body weight: the mean total vertical force of the
     /// named plates over the analysis window of [`crate::analysis::metrics`], a whole number of
     /// strides in which every foot on the ground is on a plate (over a whole stride of
-    /// steady walking, the mean vertical GRF is the weight).
+    /// steady walking, the mean vertical GRF is the weight), or, for a record of two
+    /// stances, over one step ([`one_step`]).
     pub fn walk(&self, plates: &[usize]) -> Result<MeasuredWalk, MeasuredError> {
         let stances = self.stances(plates)?;
         let n = self.len();
@@ -412,7 +429,12 @@ impl ForceRecord {
                 foot.force[i] = plate.force[i];
             }
         }
-        let window = analysis_window(&series)?;
+        // Whole strides where there are; else one step whose every foot on the
+        // ground is on a plate (two stances, as most labs record).
+        let window = match analysis_window(&series) {
+            Ok(window) => window,
+            Err(e) => one_step(&stances).ok_or(e)?,
+        };
         let on_plates: Vec<&Plate> = plates.iter().filter_map(|&p| self.plate(p)).collect();
         let total: f64 = (window.start..window.end)
             .map(|i| on_plates.iter().map(|p| p.force[i][2]).sum::<f64>())
@@ -425,6 +447,25 @@ impl ForceRecord {
             window,
         })
     }
+}
+
+/// One step of a record of two successive stances, A then B, of alternate feet with a
+/// double support between them, in which every foot on the ground is measured:
+/// [A's touchdown + DS, A's liftoff), DS = A's liftoff − B's touchdown. The foot before
+/// A lifts off about DS after A lands (steady walking is symmetric) and the one after
+/// B lands one step after A, so neither touches the deck inside it; over a step of
+/// steady walking the mean vertical force is the weight.
+fn one_step(stances: &[PlateStance]) -> Option<Window> {
+    stances.windows(2).find_map(|w| {
+        let (a, b) = (&w[0], &w[1]);
+        let alternate = a.complete && b.complete && a.foot != b.foot;
+        let double_support = b.first <= a.last && b.last > a.last;
+        (alternate && double_support).then(|| Window {
+            start: a.first + (a.last - b.first),
+            end: a.last,
+            steps: 1,
+        })
+    })
 }
 
 /// A stance on one plate.

@@ -1,9 +1,16 @@
 //! Ground reaction forces as a plain CSV table: a header row, `time` (s) first, then
 //! either each foot's force, named as the FMU's outputs (`Fx_left`, `Fy_left`,
 //! `Fz_left`, `Fx_right`, `Fy_right`, `Fz_right`), or the total (`Fx`, `Fy`, `Fz`), in the
-//! project's axes (x forward, y left, z up), in newtons or in body weights. One row per
-//! sample, uniformly spaced. The feet's forces become plates 1 (left) and 2 (right),
-//! the total plate 1; there are no centres of pressure.
+//! project's axes (x forward, y left, z up), in newtons or in body weights. The force
+//! is the ground's on the walker: F_z positive under load (about the weight in
+//! stance), F_x negative while braking in early stance and positive in propulsion,
+//! F_y towards the walker's left positive (a right foot's stance pushes it left, so
+//! its F_y is mostly positive). One row per sample, uniformly spaced; times written
+//! rounded (as exported, e.g. to six decimals) are a uniform sampling rounded. The
+//! feet's forces become plates 1 (left) and 2 (right), the total plate 1; there are no
+//! centres of pressure. A foot may have one stance or several: a record of one stance
+//! of each foot (as most gait labs record) gives its body weight over the step
+//! between them and its step frequency from their touchdowns.
 
 use crate::variables;
 use std::path::Path;
@@ -201,5 +208,37 @@ pub(crate) mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("body weight"), "{e}");
+    }
+
+    #[test]
+    fn times_rounded_as_exported_are_a_uniform_sampling_and_a_missing_sample_is_not() {
+        // 450 Hz written to six decimals: each time off by up to 5e-7 s, 2.3e-4 of an
+        // interval, far above the 1e-6 of an interval a full-precision record keeps.
+        let table = |skip: Option<usize>| {
+            let mut text = String::from("time,Fx,Fy,Fz\n");
+            for i in (0..900).filter(|i| Some(*i) != skip) {
+                text += &format!("{:.6},0,0,700\n", i as f64 / 450.0);
+            }
+            text
+        };
+        let record = ForceRecord::parse_table(&table(None), "rounded", ForceUnit::Newtons).unwrap();
+        // Measured 449.99995 Hz: the last time rounded, over 2 s.
+        assert!(
+            (record.sample_rate - 450.0).abs() < 1e-3,
+            "{}",
+            record.sample_rate
+        );
+        let missing = ForceRecord::parse_table(&table(Some(400)), "gap", ForceUnit::Newtons).unwrap_err();
+        assert!(missing.to_string().contains("not uniformly spaced"), "{missing}");
+        // The same at full precision but with a jitter of 2e-4 of an interval: refused.
+        let jittered: String = std::iter::once("time,Fx,Fy,Fz\n".to_string())
+            .chain((0..900).map(|i| {
+                format!(
+                    "{},0,0,700\n",
+                    (i as f64 + if i % 2 == 0 { 2e-4 } else { 0.0 }) / 450.0 + 1e-13
+                )
+            }))
+            .collect();
+        assert!(ForceRecord::parse_table(&jittered, "jitter", ForceUnit::Newtons).is_err());
     }
 }
