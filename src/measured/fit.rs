@@ -305,6 +305,17 @@ impl Target {
         Ok(Self::new(name, mass, f_step, series.dt, stances))
     }
 
+    /// The target with a step frequency and a walking speed given (a lab's own figures,
+    /// where a table's forces give none or too few to trust); `None` keeps its own.
+    pub fn given(self, f_step: Option<f64>, speed: Option<f64>) -> Self {
+        let speed = speed.or(self.speed);
+        let f_step = f_step.unwrap_or(self.f_step);
+        Self {
+            speed,
+            ..Self::new(&self.name, self.mass, f_step, self.dt, self.stances)
+        }
+    }
+
     /// The measured load: the first stance of each foot repeated at the step
     /// frequency (`crate::analysis::footfall`); a foot without a stance counts as none.
     pub fn measured_load(&self) -> Load {

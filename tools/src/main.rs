@@ -67,6 +67,12 @@ struct FitOptions {
     /// table in newtons).
     #[arg(long)]
     mass: Option<f64>,
+    /// Step frequency of the table's walker, Hz (from its touchdowns without it).
+    #[arg(long, requires = "table")]
+    f_step: Option<f64>,
+    /// Walking speed of the table's walker, m/s (reported beside the fitted walker's).
+    #[arg(long, requires = "table")]
+    speed: Option<f64>,
     /// Fit all three axes, weighted by --weights (the default: on the 24 trials it halves
     /// the fore-aft error at the same vertical error, docs/validation.md), or the
     /// vertical force alone (the paper's fitness).
@@ -146,7 +152,12 @@ fn fit(o: &FitOptions) -> Result<(), Box<dyn std::error::Error>> {
             let name = path
                 .file_stem()
                 .map_or("table".into(), |s| s.to_string_lossy().into_owned());
-            vec![Target::of_walk(&name, &walk, o.mass)?]
+            for (what, value) in [("--f-step", o.f_step), ("--speed", o.speed)] {
+                if value.is_some_and(|v| !(v.is_finite() && v > 0.0)) {
+                    return Err(format!("{what} must be a positive number").into());
+                }
+            }
+            vec![Target::of_walk(&name, &walk, o.mass)?.given(o.f_step, o.speed)]
         }
         (None, None) => {
             // The data folder's trials, and its walk1 where it has one (a folder of
