@@ -236,7 +236,7 @@ fn half_cycle(model: &Model, gait: &Gait, h: f64) -> HalfCycle {
 /// largest deviation in each piece (m/s) and the largest rate seen.
 fn compare(params: Params) -> ([f64; 3], f64) {
     let gait = Gait::solve(&params, &Tolerances::default()).expect("a periodic gait");
-    let reference: &StanceReference = gait.reflex.as_deref().expect("the reflex is on");
+    let reference: &StanceReference = &gait.reflex.as_ref().expect("the reflex is on").reference;
     let control = gait.orbit.control;
     let model = Model {
         m: params.m,

@@ -230,8 +230,18 @@ impl Body {
     /// The reference's acceleration is the body's own effort (feedforward): on a still
     /// deck a body on its reference stays on it, and its force is m (g e_z + ö).
     pub fn force(&self, k: &Constants, t: f64, y: &StateVec, deck: &Deck) -> Vector3<f64> {
-        let reference = self.reference(t);
-        let e = self.offset(k, t, y, deck, &reference);
+        self.force_on(k, t, y, deck, &self.reference(t))
+    }
+
+    fn force_on(
+        &self,
+        k: &Constants,
+        t: f64,
+        y: &StateVec,
+        deck: &Deck,
+        reference: &Reference,
+    ) -> Vector3<f64> {
+        let e = self.offset(k, t, y, deck, reference);
         let w = com_velocity(y) - deck.velocity - reference.rate;
         let a = reference.acceleration * self.m;
         Vector3::new(
@@ -249,8 +259,8 @@ impl Body {
 
     /// ẏ of the standing body: the feet move with the deck.
     fn rhs(&self, k: &Constants, t: f64, y: &StateVec, deck: &Deck) -> StateVec {
-        let f = self.force(k, t, y, deck);
         let reference = self.reference(t);
+        let f = self.force_on(k, t, y, deck, &reference);
         let w = com_velocity(y) - deck.velocity - reference.rate;
         let mut dy = [0.0; crate::mechanics::dynamics::N];
         dy[ix::R..ix::R + 3].copy_from_slice(&y[ix::V..ix::V + 3]);

@@ -15,7 +15,7 @@ use crate::mechanics::dynamics::Constants;
 use crate::mechanics::gait::Control;
 use crate::mechanics::integrate::Settings;
 use crate::mechanics::orbit::{self, Apex, GaitError, Orbit, OrbitSpec};
-use crate::mechanics::reflex::{Reflex, StanceReference};
+use crate::mechanics::reflex::Reflex;
 use crate::params::{Params, Tolerances, MODEL};
 use crate::walker::error::WalkerError;
 
@@ -29,9 +29,9 @@ pub struct Gait {
     pub tuning: Tuning,
     pub orbit: Orbit,
     pub feedback: Option<Feedback>,
-    /// The stance reflex's reference, the gait's leg rate against its tilt (with the
+    /// The stance reflex: its damping and the gait's leg rate it refers to (with the
     /// feedback; `None` without).
-    pub reflex: Option<Arc<StanceReference>>,
+    pub reflex: Option<Reflex>,
     /// Mean walking speed, m/s; step length and width, m.
     pub speed: f64,
     pub step_length: f64,
@@ -48,10 +48,7 @@ impl Gait {
     /// The constants its walkers integrate with: the parameters' and the reflex.
     pub fn constants(&self) -> Constants {
         Constants {
-            reflex: self.reflex.as_ref().map(|reference| Reflex {
-                c: self.params.reflex_damping(),
-                reference: reference.clone(),
-            }),
+            reflex: self.reflex.clone(),
             ..Constants::with_events(&self.params, &self.tuning.events)
         }
     }
@@ -115,15 +112,17 @@ impl Gait {
                         params.f_step
                     ))
                 })?;
-            let reference = Arc::new(reference);
-            let k = Constants {
-                reflex: Some(Reflex {
-                    c: params.reflex_damping(),
-                    reference: reference.clone(),
-                }),
-                ..k
-            };
-            (k, Some(reference))
+            let reflex = Some(Reflex {
+                c: params.reflex_damping(),
+                reference: Arc::new(reference),
+            });
+            (
+                Constants {
+                    reflex: reflex.clone(),
+                    ..k
+                },
+                reflex,
+            )
         } else {
             (k, None)
         };

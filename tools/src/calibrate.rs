@@ -350,12 +350,47 @@ fn global<M: mh::AlgCfg>(
     (s.as_best_xs().to_vec(), *s.as_best_fit())
 }
 
-/// The field of the model parameter called `name` (a name of [`FITTED`]).
-fn field(name: &str) -> fn(&mut Params) -> &mut f64 {
+/// The field of the model parameter called `name` (a name of [`FITTED`], or any real
+/// model parameter of the variable table).
+pub fn field(name: &str) -> fn(&mut Params) -> &mut f64 {
     match by_name(name).map(|v| v.access) {
         Some(Access::Model(field)) => field,
         _ => unreachable!("{name} is a model parameter of the variable table"),
     }
+}
+
+/// The search bounds of the fitted parameter `name` (`None`: not one of [`FITTED`]).
+pub fn bounds(name: &str) -> Option<[f64; 2]> {
+    FITTED.iter().find(|(n, _)| *n == name).map(|(_, b)| *b)
+}
+
+/// The `&'static` name in [`FITTED`] equal to `name`.
+pub fn fitted_name(name: &str) -> Option<&'static str> {
+    FITTED.iter().find(|(n, _)| *n == name).map(|(n, _)| *n)
+}
+
+/// The value of the model parameter `name` in `params`.
+pub fn value_of(params: &Params, name: &str) -> f64 {
+    let mut p = *params;
+    *field(name)(&mut p)
+}
+
+/// `params` with the model parameter `name` set to `value`.
+pub fn with(params: &Params, name: &str, value: f64) -> Params {
+    let mut p = *params;
+    *field(name)(&mut p) = value;
+    p
+}
+
+/// Every real model parameter of `p` by FMU name, as a fit lists them.
+pub fn parameters(p: &Params) -> Vec<(String, f64)> {
+    variables::VARIABLES
+        .iter()
+        .filter_map(|v| match v.access {
+            Access::Model(f) => Some((v.name.to_owned(), *f(&mut p.clone()))),
+            _ => None,
+        })
+        .collect()
 }
 
 /// The names of every parameter in [`FITTED`].
@@ -417,13 +452,7 @@ pub fn fit(
     let model_load = model.as_ref().map(|(s, _)| s.load(target.f_step, weight));
     let gait = model.as_ref().map(|(_, g)| GaitSummary::of(g));
     let model_stance = model.map(|(s, _)| s);
-    let parameters = walker3d::variables::VARIABLES
-        .iter()
-        .filter_map(|v| match v.access {
-            Access::Model(f) => Some((v.name.to_owned(), *f(&mut params.clone()))),
-            _ => None,
-        })
-        .collect();
+    let parameters = self::parameters(&params);
     Fit {
         trial: target.name.clone(),
         parameters,

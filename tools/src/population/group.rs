@@ -7,8 +7,8 @@ use walker3d::Params;
 
 use super::fits::FittedTrial;
 use super::joint::{group_fitness, JointFit, Member, UNIDENTIFIED};
-use super::parameters::field;
 use super::preset::Laws;
+use crate::calibrate::field;
 use crate::calibrate::Fitness;
 use crate::options::DataOption;
 

@@ -24,7 +24,7 @@ use walker3d::walker::gait_solve::Effort;
 use walker3d::Params;
 
 use super::lateral::{lateral_angles, THETA0};
-use super::parameters::{bounds, field};
+use crate::calibrate::{bounds, field};
 use crate::calibrate::{Fitness, FITTED};
 
 /// A candidate of the joint fit that some trial cannot walk scores this (BW), as in
@@ -196,7 +196,10 @@ pub fn joint_fit(members: &[Member], free: &[&str], search: &JointSearch) -> Res
     let joint = || Joint {
         members,
         free,
-        bounds: free.iter().map(|n| bounds(n)).collect(),
+        bounds: free
+            .iter()
+            .map(|n| bounds(n).expect("a fitted parameter"))
+            .collect(),
         search: *search,
         evaluations: &evaluations,
     };

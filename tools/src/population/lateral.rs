@@ -2,7 +2,7 @@
 //! sin θ0 sin φ0 moves the gait (docs/model.md §7), so the laws give the offset and
 //! the angles follow from it.
 
-use super::parameters::bounds;
+use crate::calibrate::bounds;
 
 /// The fits' θ0 (`Params::default`'s), kept where it gives the lateral offset.
 pub(super) const THETA0: f64 = 0.04;
@@ -13,7 +13,7 @@ pub(super) const THETA0: f64 = 0.04;
 /// θ0 = asin(d / (l sin φ0)) instead (only the product sin θ0 sin φ0 moves the gait:
 /// docs/model.md §7).
 pub fn lateral_angles(d: f64, l: f64, theta0: f64) -> (f64, f64) {
-    let [lo, hi] = bounds("phi0");
+    let [lo, hi] = bounds("phi0").expect("phi0 is fitted");
     let ratio = d / l;
     if ratio > theta0.sin() * hi.sin() {
         ((ratio / hi.sin()).clamp(-1.0, 1.0).asin(), hi)

@@ -26,17 +26,16 @@ mod group;
 mod joint;
 mod lateral;
 mod loads;
-mod parameters;
 mod preset;
 mod quantities;
 mod report;
 mod statistics;
 
+pub use crate::calibrate::parameters;
 pub use fits::{read_fits, FittedTrial};
 pub use joint::{group_fitness, joint_fit, JointFit, JointSearch, Member, MemberResult, UNIDENTIFIED};
 pub use lateral::lateral_angles;
 pub use loads::{load_values, LoadRow};
-pub use parameters::parameters;
 pub use preset::{preset, ssv, walk_line, Laws, Preset};
 pub use quantities::{regression, Quantity, Regression, QUANTITIES, REGRESSIONS};
 pub use statistics::{quantile, regress, spread, two_sided_p, within_subject, Line, Spread, Within};

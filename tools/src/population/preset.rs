@@ -17,8 +17,8 @@ use walker3d::walker::gait_solve::Effort;
 use walker3d::Params;
 
 use super::lateral::{lateral_angles, THETA0};
-use super::parameters::{field, parameters};
 use super::statistics::Line;
+use crate::calibrate::{field, parameters};
 use crate::calibrate::{Fit, Measured, Search};
 
 /// The laws the typical pedestrian follows: k/m and the lateral offset on the step

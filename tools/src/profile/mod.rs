@@ -50,19 +50,18 @@ use crate::calibrate::{self, Fitness, Search};
 
 mod figure;
 mod nelder_mead;
-mod parameters;
 mod profiles;
 mod range;
 mod refit;
 mod report;
 
+pub use crate::calibrate::bounds;
 pub use figure::plot_profiles;
-pub use parameters::bounds;
 pub use profiles::{grid, profile, profiles, Profile, TrialProfiles};
 pub use range::{within, Range};
 pub use refit::{evaluate, optimum, Point, Settings};
 
-use parameters::fitted_name;
+use crate::calibrate::fitted_name;
 use report::{print_summary, profile_csv, ranges_csv};
 
 /// `walker3d profile`'s options.

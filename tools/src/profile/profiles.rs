@@ -8,9 +8,9 @@ use rayon::prelude::*;
 use walker3d::measured::fit::Target;
 use walker3d::Params;
 
-use super::parameters::{bounds, fitted_name, value_of, with};
 use super::refit::{evaluate, fit_and_polish, optimum, polish, Point, Settings};
 use crate::calibrate;
+use crate::calibrate::{bounds, fitted_name, value_of, with};
 
 /// The profile of one parameter: its grid's refits in increasing value.
 #[derive(Clone, Debug)]

@@ -92,7 +92,7 @@ pub fn within(profile: &Profile, reference: f64, threshold: f64) -> Range {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::profile::parameters::with;
+    use crate::calibrate::with;
     use crate::profile::profiles::grid;
     use crate::profile::refit::Point;
     use walker3d::Params;

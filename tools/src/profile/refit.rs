@@ -6,8 +6,8 @@ use walker3d::measured::fit::Target;
 use walker3d::Params;
 
 use super::nelder_mead::nelder_mead;
-use super::parameters::{bounds, field, value_of};
 use crate::calibrate::{self, Fitness, Search};
+use crate::calibrate::{bounds, field, value_of};
 
 /// A candidate the model cannot walk scores this (as the GA's penalty): above any
 /// walking candidate.
