@@ -988,14 +988,18 @@ fn a_walk_that_ends_says_so<I: Importer>() {
 }
 
 /// The same drop without `end_on_fall`: the walker stops and stands, every step
-/// succeeds, `standing` and `stop_reason` say so, one warning says when and why, and
-/// the standing walker's weight rests on its feet (the mean vertical force over its
-/// last second standing is its weight to 1e-3; measured 1.4e-7).
+/// succeeds, `standing` and `stop_reason` say so, one warning says when and why, it
+/// brakes gently (its fore-aft force while standing at most 0.19 BW; measured 0.175,
+/// the stop's 1.5 v / halt from 1.15 m/s), an FMU state taken while it brakes
+/// continues to the bit through its bytes, and the standing walker's weight rests on
+/// its feet (the mean vertical force over its last second standing is its weight to
+/// 1e-3; measured 1.4e-7).
 fn a_walker_that_cannot_walk_on_stands_and_the_simulation_goes_on<I: Importer>() {
     let importer = I::load(&fmus()[I::VERSION]);
     let mut s = initialized(&importer, "standing", &[]);
     let (h, mut t) = (1e-3, 0.0);
     let (mut stopped_at, mut fz_sum, mut fz_n) = (None, 0.0, 0);
+    let (mut braking, mut snapshot) = (0.0f64, None);
     while t < 4.0 - 0.5 * h {
         if t >= 1.0 {
             assert_eq!(s.set_real(vr("deck_dz"), -0.3), Status::Ok);
@@ -1007,6 +1011,18 @@ fn a_walker_that_cannot_walk_on_stands_and_the_simulation_goes_on<I: Importer>()
         if standing[0] && stopped_at.is_none() {
             stopped_at = Some(t);
         }
+        if standing[0] {
+            let mut fx = [0.0];
+            assert_eq!(s.get_real(&[vr("Fx")], &mut fx), Status::Ok);
+            braking = braking.max(fx[0].abs() / Params::default().weight());
+        }
+        if snapshot.is_none() && stopped_at.is_some_and(|t0| t >= t0 + 0.2) {
+            let saved = s.get_state();
+            let bytes = s.serialize(&saved);
+            let rows = walk(&mut s, t, 200);
+            snapshot = Some((t, bytes, rows));
+            t = end_time(&snapshot.as_ref().unwrap().2, t);
+        }
         if t > 3.0 {
             let mut fz = [0.0];
             assert_eq!(s.get_real(&[vr("Fz")], &mut fz), Status::Ok);
@@ -1016,6 +1032,11 @@ fn a_walker_that_cannot_walk_on_stands_and_the_simulation_goes_on<I: Importer>()
     }
     let stopped_at = stopped_at.expect("it stops after the drop");
     assert!(stopped_at > 1.0 && stopped_at < 3.0, "it stops at {stopped_at} s");
+    assert!(braking < 0.19, "fore-aft force {braking} BW while standing");
+    let (t_saved, bytes, braked) = snapshot.expect("a state taken while it brakes");
+    let restored = s.deserialize(&bytes);
+    assert_eq!(s.set_state(&restored), Status::Ok);
+    assert_bit_identical("a standing walker's state", &walk(&mut s, t_saved, 200), &braked);
     let mut reason = [0];
     assert_eq!(s.get_integer(&[vr("stop_reason")], &mut reason), Status::Ok);
     assert!(reason[0] > 0, "stop_reason {}", reason[0]);

@@ -296,15 +296,17 @@ def test_the_end_of_a_walk_returns_early_in_fmi3():
 def test_a_walker_that_cannot_walk_on_stands_and_the_master_goes_on(version):
     """By default the walker that the drop throws off its gait stops and stands: fmpy's
     master runs to the end, `standing` turns true and `stop_reason` says why, one
-    warning says when and why, and over the last second the standing walker's weight
-    rests on the deck (mean Fz = m g to 1e-3; measured 1.4e-7)."""
+    warning says when and why, it brakes gently (fore-aft force while standing at most
+    0.19 BW; measured 0.175, the stop's 1.5 v / halt from 1.15 m/s), and over the last
+    second the standing walker's weight rests on the deck (mean Fz = m g to 1e-3;
+    measured 1.4e-7)."""
     messages = []
     t = np.arange(0.0, 4.001, 1e-3)
     result = simulate(
         version,
         stop=4.0,
         input=stumble(t),
-        output=["Fz", "standing", "stop_reason"],
+        output=["Fx", "Fz", "standing", "stop_reason"],
         logger=lambda *a: messages.append(a[-1].decode()),
     )
     assert abs(result["time"][-1] - 4.0) < 1e-9, "the master runs to the end"
@@ -313,6 +315,8 @@ def test_a_walker_that_cannot_walk_on_stands_and_the_master_goes_on(version):
     stopped_at = result["time"][np.argmax(standing)]
     assert 1.0 < stopped_at < 3.0, stopped_at
     assert result["stop_reason"][-1] > 0
+    braking = np.abs(result["Fx"][standing]).max() / WEIGHT
+    assert braking < 0.19, f"fore-aft force {braking} BW while standing"
     said = [m for m in messages if "stopped and stands" in m]
     assert len(said) == 1, messages
     last = result["time"] > 3.0
