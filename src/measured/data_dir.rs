@@ -17,10 +17,6 @@ pub const DATA_ENV: &str = "WALKER3D_DATA";
 pub const SCHREIBER_DIR: &str = "schreiber2019";
 /// BMClab's walk, in the data folder.
 pub const WALK1_FILE: &str = "walk1.forces";
-/// How the default is described to a user (the `--help` of the tools).
-pub const DEFAULT_DESCRIPTION: &str =
-    "$WALKER3D_DATA, else the project's data/ found from the current folder or the program's";
-
 /// The measured-data folder: `given`, else [`DATA_ENV`], else the project's `data/`
 /// found from the current folder or the program's (module docs). The error says how
 /// to point at one.
